@@ -1,0 +1,11 @@
+# The backend registry: the one place that lists the backends compiled in.
+add_library(squall_backends STATIC registry.cpp)
+add_library(squall::backends ALIAS squall_backends)
+target_include_directories(squall_backends PUBLIC include)
+target_link_libraries(squall_backends PUBLIC squall::rhi)
+
+if(SQUALL_VULKAN)
+  add_subdirectory(vulkan)
+  target_link_libraries(squall_backends PRIVATE squall::backend_vulkan)
+  target_compile_definitions(squall_backends PRIVATE SQUALL_HAVE_VULKAN=1)
+endif()

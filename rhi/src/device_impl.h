@@ -1,0 +1,306 @@
+// Internals of rhi::Device: handle pools, the recorded command stream, the hazard tracker.
+#pragma once
+
+#include <squall/rhi/device.h>
+#include <squall/rhi/driver.h>
+
+#include <deque>
+#include <map>
+#include <memory>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace squall::rhi {
+
+// ---------------------------------------------------------------------------------------------
+// Hazard tracking (hazards.cpp). Per buffer/texture: the last write and what has been made
+// visible since, and the stages that read since the last write.
+struct ResourceState {
+  uint32_t writeStages = 0, writeAccess = 0;
+  uint32_t readStages = 0;
+  uint32_t visibleStages = 0, visibleAccess = 0;
+};
+// Adds to `barrier` what an access of (stages, access) needs after the accesses recorded in
+// `state`, and records it.
+void trackAccess(ResourceState& state, uint32_t stages, uint32_t access, backend::Barrier& barrier);
+inline bool empty(const backend::Barrier& b) { return b.srcStages == 0 && b.dstStages == 0; }
+
+// ---------------------------------------------------------------------------------------------
+// Handle pools with generation counters.
+template <class T>
+struct Slot {
+  T value{};
+  std::string name;
+  uint32_t generation = 1;
+  bool alive = false;
+  SubmitId lastUse = 0;
+  ResourceState state;
+  uint32_t destroyedGeneration = 0;
+  std::string destroyedName;
+};
+
+template <class T, class H>
+class Pool {
+ public:
+  explicit Pool(const char* kind) : kind_(kind) {}
+
+  H add(T value, std::string name) {
+    uint32_t index;
+    if (free_.size() > 64 || (!free_.empty() && slots_.size() > 1024)) {  // delay reuse: better stale-handle reports
+      index = free_.front();
+      free_.pop_front();
+    } else {
+      index = uint32_t(slots_.size());
+      slots_.emplace_back();
+    }
+    Slot<T>& s = slots_[index];
+    s.value = std::move(value);
+    s.name = std::move(name);
+    s.alive = true;
+    s.lastUse = 0;
+    s.state = {};
+    return H{index, s.generation};
+  }
+
+  Slot<T>& get(H h) {
+    if (!h) throw Error(std::string("no ") + kind_ + " given (null handle)");
+    if (h.index >= slots_.size() || h.generation > slots_[h.index].generation)
+      throw Error(std::string("invalid ") + kind_ + " handle #" + std::to_string(h.index) + " (never created by this device)");
+    Slot<T>& s = slots_[h.index];
+    if (!s.alive || s.generation != h.generation) {
+      std::string what = std::string("stale ") + kind_ + " handle #" + std::to_string(h.index) + " generation " +
+                         std::to_string(h.generation) + ": the " + kind_;
+      if (h.generation == s.destroyedGeneration) what += " '" + s.destroyedName + "'";
+      throw Error(what + " was destroyed");
+    }
+    return s;
+  }
+  const Slot<T>& get(H h) const { return const_cast<Pool*>(this)->get(h); }
+
+  // Marks the slot dead and returns its value (for deferred destruction).
+  T remove(H h) {
+    Slot<T>& s = get(h);
+    s.alive = false;
+    s.destroyedGeneration = s.generation;
+    s.destroyedName = std::move(s.name);
+    ++s.generation;
+    free_.push_back(h.index);
+    return std::move(s.value);
+  }
+
+  template <class F>
+  void forEachAlive(F&& f) {
+    for (auto& s : slots_)
+      if (s.alive) f(s);
+  }
+
+ private:
+  const char* kind_;
+  std::vector<Slot<T>> slots_;
+  std::deque<uint32_t> free_;
+};
+
+struct BufferRec {
+  BufferDesc desc;
+  std::unique_ptr<backend::BufferObject> object;
+  std::byte* mapped = nullptr;
+};
+struct TextureRec {
+  TextureDesc desc;
+  std::unique_ptr<backend::TextureObject> object;
+};
+struct SamplerRec {
+  SamplerDesc desc;
+  std::unique_ptr<backend::SamplerObject> object;
+};
+struct ShaderRec {
+  ShaderReflection reflection;
+  std::unique_ptr<backend::ShaderObject> object;
+};
+struct PipelineRec {
+  bool compute = false;
+  std::vector<ColorTargetState> colorTargets;
+  Format depthFormat = Format::Undefined;
+  std::vector<VertexBufferLayout> vertexBuffers;
+  std::vector<BindingInfo> bindings;
+  uint32_t pushConstantSize = 0;
+  std::unique_ptr<backend::PipelineObject> object;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The recorded command stream. Handles are kept as handles and resolved at submit, after a
+// check that every resource the list references is still alive.
+struct ResourceRef {
+  bool texture = false;
+  uint32_t index = 0, generation = 0;
+};
+
+struct AccessRecord {
+  ResourceRef resource;
+  uint32_t stages = 0, access = 0;
+  TextureRange range;  // textures: the subresources touched (for feedback-loop checks)
+};
+
+// One entry of a binding table snapshot: what is bound at (set, binding) for a draw/dispatch.
+struct Bound {
+  uint32_t set = 0, binding = 0;
+  BindingType type = BindingType::UniformBuffer;
+  Buffer buffer;            // or none with uniformData: the stream's transient data
+  bool uniformData = false;
+  uint64_t offset = 0, size = 0;
+  Texture texture;
+  Sampler sampler;
+  TextureRange range;
+};
+
+namespace cmd {
+struct BeginRenderPass {
+  RenderPassDesc desc;
+  uint32_t width = 0, height = 0;
+  uint32_t timestamp = 0;
+  uint32_t firstAccess = 0, accessCount = 0;  // every access of the pass, hoisted before it
+};
+struct EndRenderPass {
+  uint32_t timestamp = 0;
+};
+struct BeginPass {
+  std::string name;
+  uint32_t timestamp = 0;
+};
+struct EndPass {
+  uint32_t timestamp = 0;
+};
+struct Barrier {  // accesses of the next command, outside render passes
+  uint32_t firstAccess = 0, accessCount = 0;
+};
+struct SetPipeline {
+  Pipeline pipeline;
+};
+struct SetViewport {
+  Viewport viewport;
+};
+struct SetScissor {
+  Rect rect;
+};
+struct SetVertexBuffer {
+  uint32_t slot;
+  Buffer buffer;
+  uint64_t offset;
+};
+struct SetIndexBuffer {
+  Buffer buffer;
+  IndexType type;
+  uint64_t offset;
+};
+struct SetBindings {
+  uint32_t first = 0, count = 0;  // into CommandStream::bound
+};
+struct PushConstants {
+  uint32_t offset = 0;
+  uint32_t dataOffset = 0, size = 0;
+};
+struct Draw {
+  uint32_t vertexCount, instanceCount, firstVertex, firstInstance;
+};
+struct DrawIndexed {
+  uint32_t indexCount, instanceCount, firstIndex;
+  int32_t vertexOffset;
+  uint32_t firstInstance;
+};
+struct DrawIndirect {
+  Buffer args;
+  uint64_t offset;
+  uint32_t drawCount, stride;
+  bool indexed;
+};
+struct Dispatch {
+  uint32_t x, y, z;
+};
+struct DispatchIndirect {
+  Buffer args;
+  uint64_t offset;
+};
+struct CopyBuffer {
+  Buffer src;  // none: the stream's transient data (updateBuffer)
+  uint64_t srcOffset;
+  Buffer dst;
+  uint64_t dstOffset, size;
+};
+struct CopyBufferTexture {
+  Buffer buffer;
+  Texture texture;
+  BufferTextureCopy region;
+  bool toTexture;
+};
+struct CopyTexture {
+  Texture src, dst;
+  TextureCopy region;
+};
+struct FillBuffer {
+  Buffer dst;
+  uint64_t offset, size;
+  uint32_t value;
+};
+}  // namespace cmd
+
+using Command = std::variant<cmd::BeginRenderPass, cmd::EndRenderPass, cmd::BeginPass, cmd::EndPass, cmd::Barrier,
+                             cmd::SetPipeline, cmd::SetViewport, cmd::SetScissor, cmd::SetVertexBuffer,
+                             cmd::SetIndexBuffer, cmd::SetBindings, cmd::PushConstants, cmd::Draw,
+                             cmd::DrawIndexed, cmd::DrawIndirect, cmd::Dispatch, cmd::DispatchIndirect,
+                             cmd::CopyBuffer, cmd::CopyBufferTexture, cmd::CopyTexture, cmd::FillBuffer>;
+
+struct CommandStream {
+  std::string name;
+  std::vector<Command> commands;
+  std::vector<AccessRecord> accesses;
+  std::vector<Bound> bound;
+  std::vector<std::byte> data;  // push constants, uniform data, updateBuffer sources
+  std::vector<std::string> passNames;  // per timestamp pair
+  std::vector<ResourceRef> buffers, textures;  // every buffer/texture referenced (may repeat)
+  std::vector<Sampler> samplers;
+  std::vector<Pipeline> pipelines;
+
+  // Recording state.
+  bool inRenderPass = false, inPass = false;
+  uint32_t passWidth = 0, passHeight = 0;
+  std::string currentPass;
+  std::vector<Format> passColorFormats;
+  Format passDepthFormat = Format::Undefined;
+  size_t renderPassCommand = 0;
+  Pipeline pipeline;
+  const PipelineRec* pipelineRec = nullptr;
+  std::vector<Bound> table;  // what is bound, by (set, binding), sorted
+  bool bindingsDirty = true;
+  std::vector<Buffer> vertexBuffers;
+  Buffer indexBuffer;
+  IndexType indexType = IndexType::Uint32;
+  uint64_t indexOffset = 0;
+  bool geometryDirty = true;  // vertex buffers changed since their accesses were recorded
+  bool indexDirty = true;     // the index buffer likewise
+};
+
+// ---------------------------------------------------------------------------------------------
+struct Device::Impl {
+  std::unique_ptr<backend::Driver> driver;
+  Pool<BufferRec, Buffer> buffers{"buffer"};
+  Pool<TextureRec, Texture> textures{"texture"};
+  Pool<SamplerRec, Sampler> samplers{"sampler"};
+  Pool<ShaderRec, Shader> shaders{"shader"};
+  Pool<PipelineRec, Pipeline> pipelines{"pipeline"};
+  SubmitId lastSubmitted = 0;
+  std::map<SubmitId, std::vector<std::string>> passNames;  // of submissions with timestamps
+
+  using Grave = std::variant<std::unique_ptr<backend::BufferObject>, std::unique_ptr<backend::TextureObject>,
+                             std::unique_ptr<backend::SamplerObject>, std::unique_ptr<backend::ShaderObject>,
+                             std::unique_ptr<backend::PipelineObject>>;
+  std::deque<std::pair<SubmitId, Grave>> graveyard;
+
+  void bury(SubmitId lastUse, Grave g) { graveyard.emplace_back(lastUse, std::move(g)); collect(); }
+  void collect();  // frees what completed work no longer uses
+
+  Slot<BufferRec>& buffer(Buffer h) { return buffers.get(h); }
+  Slot<TextureRec>& texture(Texture h) { return textures.get(h); }
+};
+
+}  // namespace squall::rhi

@@ -1,0 +1,18 @@
+# The embedding runtime every shader library links.
+add_library(squall_shaders_runtime STATIC tools/find.cpp)
+add_library(squall::shaders ALIAS squall_shaders_runtime)
+target_include_directories(squall_shaders_runtime PUBLIC include)
+target_link_libraries(squall_shaders_runtime PUBLIC squall::rhi)
+
+# Build-time tool: reflects (through squall's reflection) and embeds SPIR-V modules.
+add_executable(squall_embed_shaders tools/embed_shaders.cpp)
+target_link_libraries(squall_embed_shaders PRIVATE squall::rhi)
+
+# The technique passes' shaders. (None yet: the frame issue adds them.)
+file(GLOB SQUALL_PASS_SHADERS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CMAKE_CURRENT_SOURCE_DIR}/*.geom
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.frag ${CMAKE_CURRENT_SOURCE_DIR}/*.comp)
+if(SQUALL_PASS_SHADERS)
+  squall_add_shader_library(squall_pass_shaders SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}
+                            SOURCES ${SQUALL_PASS_SHADERS})
+endif()

@@ -1,0 +1,9 @@
+# The conformance library is part of every build (the CLI runs it: `squall conformance`);
+# the test executables only with SQUALL_TESTS.
+add_subdirectory(conformance)
+if(SQUALL_TESTS)
+  add_subdirectory(unit)
+endif()
+if(SQUALL_BENCH)
+  add_subdirectory(bench)
+endif()
