@@ -42,6 +42,12 @@ add_subdirectory(backends)
 add_subdirectory(techniques)
 add_subdirectory(platforms)
 
+# The backends compiled in: tests are instantiated and labelled per backend.
+set(SQUALL_CONFORMANCE_BACKENDS "")
+if(SQUALL_VULKAN)
+  list(APPEND SQUALL_CONFORMANCE_BACKENDS vulkan)
+endif()
+
 if(SQUALL_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -133,8 +133,13 @@ struct Recorder {
     b.accessCount = uint32_t(s.accesses.size()) - b.firstAccess;
   }
 
+  const PipelineRec* currentPipeline() {
+    if (!s.pipeline) return nullptr;
+    return &dev.pipelines.get(s.pipeline).value;
+  }
+
   const PipelineRec& pipeline(bool compute) {
-    if (!s.pipelineRec) fail(std::string(compute ? "dispatch" : "draw") + " with no pipeline set");
+    if (!s.pipeline) fail(std::string(compute ? "dispatch" : "draw") + " with no pipeline set");
     const auto& p = dev.pipelines.get(s.pipeline);
     if (p.value.compute != compute)
       fail(std::string(compute ? "dispatch" : "draw") + " with " + (compute ? "graphics" : "compute") + " pipeline " +
@@ -245,11 +250,12 @@ struct Recorder {
   }
 
   const BindingInfo& byName(std::string_view name) {
-    if (!s.pipelineRec) fail("binding " + quoted(std::string(name)) + " by name needs a pipeline set first");
-    for (const auto& b : s.pipelineRec->bindings)
+    const PipelineRec* p = currentPipeline();
+    if (!p) fail("binding " + quoted(std::string(name)) + " by name needs a pipeline set first");
+    for (const auto& b : p->bindings)
       if (b.name == name) return b;
     std::string names;
-    for (const auto& b : s.pipelineRec->bindings) names += (names.empty() ? "" : ", ") + b.name;
+    for (const auto& b : p->bindings) names += (names.empty() ? "" : ", ") + b.name;
     fail("pipeline " + quoted(dev.pipelines.get(s.pipeline).name) + " has no binding named " + quoted(std::string(name)) +
          " (it has: " + (names.empty() ? "none" : names) + ")");
   }
@@ -295,7 +301,32 @@ struct Recorder {
   }
 };
 
-#define REC Recorder rec{*device_->impl_, *stream_}
+// Undoes what a recording call appended when it throws: nothing is half-recorded.
+struct Checkpoint {
+  CommandStream& s;
+  size_t commands = s.commands.size(), accesses = s.accesses.size(), bound = s.bound.size(),
+         buffers = s.buffers.size(), textures = s.textures.size(), samplers = s.samplers.size(),
+         pipelines = s.pipelines.size(), data = s.data.size();
+  uint32_t passAccesses = s.inRenderPass ? std::get<cmd::BeginRenderPass>(s.commands[s.renderPassCommand]).accessCount : 0;
+  int exceptions = std::uncaught_exceptions();
+  ~Checkpoint() {
+    if (std::uncaught_exceptions() <= exceptions) return;
+    s.commands.resize(std::min(commands, s.commands.size()), cmd::EndPass{});
+    s.accesses.resize(accesses);
+    s.bound.resize(bound);
+    s.buffers.resize(buffers);
+    s.textures.resize(textures);
+    s.samplers.resize(samplers);
+    s.pipelines.resize(pipelines);
+    s.data.resize(data);
+    if (s.inRenderPass) std::get<cmd::BeginRenderPass>(s.commands[s.renderPassCommand]).accessCount = passAccesses;
+    s.bindingsDirty = s.geometryDirty = s.indexDirty = true;
+  }
+};
+
+#define REC                          \
+  Checkpoint checkpoint{*stream_};   \
+  Recorder rec{*device_->impl_, *stream_}
 
 void CommandList::beginRenderPass(const RenderPassDesc& desc) {
   REC;
@@ -400,15 +431,13 @@ void CommandList::endPass() {
 
 void CommandList::setPipeline(Pipeline pipeline) {
   REC;
-  Slot<PipelineRec>* p;
   try {
-    p = &device_->impl_->pipelines.get(pipeline);
+    device_->impl_->pipelines.get(pipeline);
   } catch (const Error& e) {
     rec.fail(e.what());
   }
   if (stream_->pipeline == pipeline) return;
   stream_->pipeline = pipeline;
-  stream_->pipelineRec = &p->value;
   stream_->bindingsDirty = stream_->geometryDirty = stream_->indexDirty = true;
   stream_->pipelines.push_back(pipeline);
   stream_->commands.push_back(cmd::SetPipeline{pipeline});
@@ -558,8 +587,9 @@ void CommandList::setUniforms(std::string_view name, std::span<const std::byte> 
 
 void CommandList::pushConstants(std::span<const std::byte> data, uint32_t offset) {
   REC;
-  if (!stream_->pipelineRec) rec.fail("pushConstants with no pipeline set");
-  const uint32_t size = stream_->pipelineRec->pushConstantSize;
+  const PipelineRec* p = rec.currentPipeline();
+  if (!p) rec.fail("pushConstants with no pipeline set");
+  const uint32_t size = p->pushConstantSize;
   if (offset % 4 || data.size() % 4) rec.fail("push constant offset and size must be multiples of 4");
   if (offset + data.size() > size)
     rec.fail("push constants of " + std::to_string(data.size()) + " bytes at offset " + std::to_string(offset) +

@@ -13,10 +13,6 @@ using namespace backend;
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
-uint32_t layerCountOf(const TextureDesc& d) {
-  return d.type == TextureType::Tex3D ? d.depth : d.type == TextureType::Cube ? 6 : d.layers;
-}
-
 ScalarType scalarOfVertexFormat(VertexFormat f) {
   switch (f) {
     case VertexFormat::Uint:

@@ -97,7 +97,7 @@ class Pool {
 
  private:
   const char* kind_;
-  std::vector<Slot<T>> slots_;
+  std::deque<Slot<T>> slots_;  // a deque: references to slots stay valid as the pool grows
   std::deque<uint32_t> free_;
 };
 
@@ -269,7 +269,6 @@ struct CommandStream {
   Format passDepthFormat = Format::Undefined;
   size_t renderPassCommand = 0;
   Pipeline pipeline;
-  const PipelineRec* pipelineRec = nullptr;
   std::vector<Bound> table;  // what is bound, by (set, binding), sorted
   bool bindingsDirty = true;
   std::vector<Buffer> vertexBuffers;

@@ -12,6 +12,13 @@ namespace {
 
 namespace sc = spirv_cross;
 
+// SPIRV-Cross keeps the parsed module protected; reflection needs to see every variable.
+class Reflector : public sc::Compiler {
+ public:
+  using sc::Compiler::Compiler;
+  const sc::ParsedIR& parsed() const { return ir; }
+};
+
 [[noreturn]] void fail(std::string_view shader, const std::string& what) {
   throw Error("shader '" + std::string(shader) + "': " + what);
 }
@@ -91,7 +98,7 @@ ShaderReflection reflectSpirv(std::span<const uint32_t> words, std::string_view 
   ShaderReflection r;
   r.name = std::string(name);
   try {
-    sc::Compiler comp(words.data(), words.size());
+    Reflector comp(words.data(), words.size());
     const auto entries = comp.get_entry_points_and_stages();
     if (entries.size() != 1) fail(name, "expected exactly one entry point, found " + std::to_string(entries.size()));
     if (entries[0].name != "main") fail(name, "entry point is '" + entries[0].name + "', expected 'main'");
@@ -188,16 +195,16 @@ ShaderReflection reflectSpirv(std::span<const uint32_t> words, std::string_view 
       sc::SpecializationConstant x, y, z;
       comp.get_work_group_size_specialization_constants(x, y, z);
       if (x.id || y.id || z.id) fail(name, "specialization-constant workgroup sizes are not supported");
+      // Every Workgroup variable of the module (the active-variable set does not list them).
       uint32_t shared = 0;
-      for (const auto& id : active) {
-        if (comp.get_storage_class(id) == spv::StorageClassWorkgroup) {
-          const auto& t = comp.get_type(comp.get_type_from_variable(id).self);
-          uint32_t bytes = t.basetype == sc::SPIRType::Struct ? uint32_t(comp.get_declared_struct_size(t))
-                                                             : t.width / 8 * t.vecsize * t.columns;
-          for (auto dim : comp.get_type_from_variable(id).array) bytes *= std::max(1u, dim);
-          shared += bytes;
-        }
-      }
+      comp.parsed().for_each_typed_id<sc::SPIRVariable>([&](uint32_t, const sc::SPIRVariable& var) {
+        if (var.storage != spv::StorageClassWorkgroup) return;
+        const sc::SPIRType& t = comp.get_type(var.basetype);
+        uint32_t bytes = t.basetype == sc::SPIRType::Struct ? uint32_t(comp.get_declared_struct_size(t))
+                                                           : t.width / 8 * t.vecsize * t.columns;
+        for (auto dim : t.array) bytes *= std::max(1u, dim);
+        shared += bytes;
+      });
       r.sharedMemoryBytes = shared;
     }
     if (r.stage == kStageGeometry) {

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# squall's one entry point for a fresh Debian 12 machine (run as root, or with the packages
+# already installed):
+#   ./build.sh run    install what is missing, build, list devices, run the conformance suite
+#   ./build.sh test   install what is missing, build, run the whole test suite through CTest,
+#                     then the same tests again in an ASan/UBSan build
+set -euo pipefail
+cd "$(dirname "$0")"
+mode=${1:-run}
+jobs=${SQUALL_JOBS:-$(nproc)}
+
+# Why each package is here: README.md, "Dependencies".
+packages=(
+  cmake ninja-build g++ ccache pkg-config
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
+  glslang-dev glslang-tools spirv-tools spirv-cross libspirv-cross-c-shared-dev
+  libglm-dev libopenimageio-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  if [[ $(id -u) -ne 0 ]]; then
+    echo "build.sh: missing Debian packages (run as root to install them): ${missing[*]}" >&2
+    exit 1
+  fi
+  echo "build.sh: installing ${missing[*]}"
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# lavapipe and the loader look for a runtime dir; headless machines often have none.
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp}
+
+build() {  # build DIR [cmake args...]
+  local dir=$1
+  shift
+  cmake -S . -B "$dir" -G Ninja -DSQUALL_WERROR=ON "$@" >/dev/null
+  cmake --build "$dir" -j "$jobs"
+}
+
+case "$mode" in
+  run)
+    build build
+    build/platforms/squall devices
+    build/platforms/squall conformance
+    ;;
+  test)
+    build build
+    # Every test runs with the validation layer on and fails if it is missing.
+    SQUALL_REQUIRE_VALIDATION=1 ctest --test-dir build --output-on-failure -j "$jobs"
+    build build-asan -DSQUALL_SANITIZE=address,undefined -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=Debug
+    # Mesa's llvmpipe JIT keeps allocations for the life of the process; leaks in squall's own
+    # code are what the sanitizer runs look for, so LeakSanitizer's suppressions name Mesa's libs.
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
+      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 SQUALL_REQUIRE_VALIDATION=1 \
+      ctest --test-dir build-asan --output-on-failure -j "$jobs"
+    ;;
+  *)
+    echo "usage: ./build.sh run|test" >&2
+    exit 2
+    ;;
+esac
