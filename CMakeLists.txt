@@ -22,6 +22,9 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# squall's descriptors are meant to be filled partly ({.texture = t}: the rest keeps its
+# default); GCC 12 warns about every designated initializer that omits a member.
+add_compile_options(-Wno-missing-field-initializers)
 if(SQUALL_WERROR)
   add_compile_options(-Werror)
 endif()
