@@ -52,8 +52,9 @@ case "$mode" in
     # Every test runs with the validation layer on and fails if it is missing.
     SQUALL_REQUIRE_VALIDATION=1 ctest --test-dir build --output-on-failure -j "$jobs"
     build build-asan -DSQUALL_SANITIZE=address,undefined -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=Debug
-    # Mesa's llvmpipe JIT keeps allocations for the life of the process; leaks in squall's own
-    # code are what the sanitizer runs look for, so LeakSanitizer's suppressions name Mesa's libs.
+    # The validation layer and Mesa hold allocations past vkDestroyInstance; LeakSanitizer's
+    # suppressions name those libraries (tests/keep_modules.cpp keeps them nameable), so what
+    # it reports is squall's own.
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
       UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 SQUALL_REQUIRE_VALIDATION=1 \
       ctest --test-dir build-asan --output-on-failure -j "$jobs"

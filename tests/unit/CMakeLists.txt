@@ -12,7 +12,7 @@ gtest_discover_tests(squall_unit_tests TEST_PREFIX "unit." PROPERTIES LABELS "un
 
 # Tests of the Device's validation and lifetimes, instantiated for every backend built in.
 
-add_executable(squall_device_tests device_test.cpp)
+add_executable(squall_device_tests device_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
 target_link_libraries(squall_device_tests PRIVATE squall::backends squall_unit_shaders squall_conformance GTest::gtest)
 foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
   gtest_discover_tests(squall_device_tests TEST_PREFIX "device." TEST_FILTER "*/${backend}"

@@ -1,0 +1,189 @@
+// squall conformance — what every backend must render, checked against the maths of each case.
+//
+// Usage:
+//
+//   auto device = squall::createDevice({.backend = "vulkan", .validation = true});
+//   for (const conformance::Case& c : conformance::cases()) {
+//     conformance::Result r = conformance::runCase(c, *device, conformance::defaultOutputDir());
+//     // r.status, r.maxError r.errorUnit, r.message, r.artifacts (failure images)
+//   }
+//
+// A case is one function written once for every backend. Its expected values come from the maths
+// of the case (never from a backend), and the tolerance it uses is written beside it with the
+// reason. A case whose capability the device lacks is Skipped, with the reason, never Passed.
+// runCase turns anything the case throws into Failed, and fails the case on any validation or
+// debug message the device reports that is not in tests/conformance/validation-allowlist.txt.
+//
+// Writing a case (see src/cases_*.cpp):
+//
+//   Result clearSomething(Context& ctx) {
+//     ctx.requireFormat(Format::RGBA16F, rhi::kFormatRenderTarget, "colour attachment");  // skips
+//     rhi::Texture t = ctx.texture({...});      // owned by the case, destroyed after it
+//     ...
+//     ctx.compareExact(ctx.device().readTexture(t), expected, "clear");
+//     return ctx.result();
+//   }
+#pragma once
+
+#include <squall/rhi/device.h>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace squall::conformance {
+
+enum class Status { Passed, Failed, Skipped };
+const char* toString(Status s);
+
+struct Result {
+  Status status = Status::Passed;
+  double maxError = 0;    // the largest error measured, in errorUnit
+  std::string errorUnit;  // "abs", "ulp", "8-bit levels", "px" ...; empty when nothing was measured
+  std::string message;    // why it failed or was skipped; notes
+  std::vector<std::string> artifacts;  // image files written (result, expected, difference)
+};
+
+class Context;
+
+struct Case {
+  std::string name;         // e.g. "clear_rgba8"; tests are named "<backend>.<name>"
+  std::string description;  // one line
+  Result (*run)(Context&);
+};
+
+// Every case, in a fixed order (an explicit table: no static registrars).
+const std::vector<Case>& cases();
+const Case* findCase(std::string_view name);
+
+// Runs one case on a device: any thrown squall::Error or std::exception becomes Failed with its
+// message; then the device's messages are drained and any not allow-listed fails the case.
+Result runCase(const Case& c, rhi::Device& device, const std::filesystem::path& outputDir);
+
+// $SQUALL_TEST_OUTPUT, or <cwd>/conformance-output.
+std::filesystem::path defaultOutputDir();
+
+// ---------------------------------------------------------------------------------------------
+// The validation allow-list (validation-allowlist.txt, embedded at build time).
+struct AllowedMessage {
+  std::string id;      // a message id, e.g. "VUID-vkCmdDraw-None-08600" or "UNASSIGNED-..."
+  std::string reason;  // why it is allowed
+};
+const std::vector<AllowedMessage>& validationAllowList();
+// Parses the list's text; throws Error naming the line for an entry without a reason.
+std::vector<AllowedMessage> parseAllowList(std::string_view text, std::string_view fileName);
+// Whether a message (one line, starting with its id) is allowed by the list.
+bool isAllowed(std::string_view message, std::span<const AllowedMessage> list);
+
+// ---------------------------------------------------------------------------------------------
+// Expected images: per texel, per channel, the value a shader would read back (linear for sRGB,
+// [-1, 1] for snorm, the integer for integer formats). Rows top first, like rhi::ImageData.
+struct Image {
+  uint32_t width = 0, height = 0, channels = 4;
+  std::vector<double> values;
+
+  Image() = default;
+  Image(uint32_t w, uint32_t h, uint32_t c, std::array<double, 4> fill = {0, 0, 0, 0});
+  double& at(uint32_t x, uint32_t y, uint32_t c) { return values[(size_t(y) * width + x) * channels + c]; }
+  double at(uint32_t x, uint32_t y, uint32_t c) const {
+    return values[(size_t(y) * width + x) * channels + c];
+  }
+  void set(uint32_t x, uint32_t y, std::array<double, 4> v);
+};
+
+enum class Unit {
+  Native,   // by the result's format: 8-bit levels of the stored code for 8-bit normalised
+            // formats (sRGB: of the encoded value), exact integers, absolute for floats
+  Abs,      // absolute error of the decoded value
+  Levels8,  // absolute error of the decoded value, in 1/255 steps (filtering of 8-bit data)
+  Ulp,      // float32 units in the last place
+};
+
+struct Tolerance {
+  double threshold = 0;  // per channel, in unit: a channel fails when its error exceeds this
+  size_t budget = 0;     // pixels allowed to fail
+  Unit unit = Unit::Native;
+};
+
+// What a case is given: the device, resources that die with the case, checks that record the
+// largest error, and image comparisons that write result/expected/difference images on failure.
+class Context {
+ public:
+  Context(rhi::Device& device, std::filesystem::path outputDir, std::string caseName);
+  ~Context();  // destroys every resource the case created through it
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  rhi::Device& device() { return device_; }
+  const rhi::Capabilities& caps() const { return device_.caps(); }
+  std::string backend() const;
+  const std::string& caseName() const { return caseName_; }
+  const std::filesystem::path& outputDir() const { return outputDir_; }
+
+  // Skipping: ends the case as Skipped with the reason (throws; runCase catches it).
+  [[noreturn]] void skip(std::string reason);
+  void require(bool supported, std::string_view what);
+  void requireFormat(rhi::Format format, uint32_t formatCaps, std::string_view use);
+
+  // Resources owned by the case.
+  rhi::Buffer buffer(const rhi::BufferDesc& desc, std::span<const std::byte> data = {});
+  rhi::Texture texture(const rhi::TextureDesc& desc);
+  rhi::Sampler sampler(const rhi::SamplerDesc& desc);
+  rhi::Shader shader(std::string_view file);  // from the conformance shader library, cached
+  rhi::Pipeline pipeline(const rhi::GraphicsPipelineDesc& desc);
+  rhi::Pipeline pipeline(const rhi::ComputePipelineDesc& desc);
+  rhi::SubmitId submitAndWait(rhi::CommandList&& commands);
+
+  // Checks. Each records a failure in the case's message and returns whether it passed.
+  void fail(std::string message);
+  void note(std::string message);
+  bool check(bool ok, std::string_view what);
+  bool expectEqual(uint64_t got, uint64_t expected, std::string_view what);
+  bool expectNear(double got, double expected, double tolerance, std::string_view unit,
+                  std::string_view what);
+  bool expectUlp(float got, float expected, uint32_t maxUlp, std::string_view what);
+  // Byte-exact; on failure quotes the first differing 32-bit words.
+  bool expectBytes(std::span<const std::byte> got, std::span<const std::byte> expected,
+                   std::string_view what);
+  // f must throw squall::Error whose message contains every string of mustMention.
+  bool expectError(const std::function<void()>& f, std::vector<std::string> mustMention,
+                   std::string_view what);
+
+  // Bit-exact texel comparison (integer formats, copies, exact encodings).
+  bool compareExact(const rhi::ImageData& got, const rhi::ImageData& expected, std::string_view what);
+  // Per-channel threshold with a budget of failing pixels.
+  bool compareImage(const rhi::ImageData& got, const Image& expected, const Tolerance& tol,
+                    std::string_view what);
+
+  // The largest error seen so far in a unit (recorded by every check).
+  void recordError(double error, std::string_view unit);
+  bool failed() const { return failed_; }
+  Result result() const;
+
+ private:
+  struct Owned;
+  std::filesystem::path artifactPath(std::string_view what, std::string_view kind,
+                                     std::string_view ext) const;
+  void writeFailureImages(const rhi::ImageData& got, const Image& expected, const Image& diff,
+                          double maxError, std::string_view what);
+
+  rhi::Device& device_;
+  std::filesystem::path outputDir_;
+  std::string caseName_;
+  std::unique_ptr<Owned> owned_;
+  std::map<std::string, rhi::Shader, std::less<>> shaders_;
+  bool failed_ = false;
+  std::vector<std::string> messages_;
+  std::vector<std::string> artifacts_;
+  std::vector<std::pair<std::string, double>> errors_;  // per unit, in first-use order
+};
+
+}  // namespace squall::conformance

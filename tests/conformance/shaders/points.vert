@@ -1,0 +1,9 @@
+#version 450
+layout(location = 0) in vec4 inPosition;
+layout(location = 1) in vec4 inColor;
+layout(location = 0) out vec4 vColor;
+
+void main() {
+  gl_Position = inPosition;
+  vColor = inColor;
+}
