@@ -178,7 +178,8 @@ class Driver {
       uint32_t pushConstantSize) = 0;
 
   // Submissions. begin() returns an encoder for one submission with room for timestampCount
-  // timestamps; submit() executes it (asynchronously) and returns its serial: 1, 2, 3, ...
+  // timestamps (0 when the device has none: begin/endTimedPass then only label the pass);
+  // submit() executes it (asynchronously) and returns its serial: 1, 2, 3, ...
   virtual std::unique_ptr<Encoder> begin(std::string_view name, uint32_t timestampCount) = 0;
   virtual SubmitId submit(std::unique_ptr<Encoder> encoder) = 0;
   // The highest serial whose work has completed (all serials below it have too).
