@@ -2,6 +2,7 @@
 // blending, viewport and scissor.
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "helpers.h"
 
@@ -53,7 +54,7 @@ Result coverageCase(Context& ctx, uint32_t w, uint32_t h, const std::vector<Tri>
   const auto expected = makeImage(Format::RGBA8Unorm, w, h, [&](uint32_t x, uint32_t y) {
     return std::array<double, 4>{expectedCount(x, y) * 64 / 255.0, 0, 0, 0};
   });
-  ctx.compareExact(got, expected, "coverage count (R = 64 x triangles covering the pixel)");
+  ctx.compareExact(got, expected, "coverage");  // R = 64 x the triangles covering the pixel
   return ctx.result();
 }
 
@@ -106,8 +107,8 @@ std::vector<ColorVertex> depthPlane(uint32_t w, uint32_t h) {
   auto vert = [&](double x, double y) {
     v.push_back({ndcX(x, w), ndcY(y, h), float(0.5 * x / w + 0.5 * y / h), 1, 1, 1, 1, 1});
   };
-  vert(0, 0), vert(w, 0), vert(0, h);
-  vert(w, 0), vert(w, h), vert(0, h);
+  const std::pair<uint32_t, uint32_t> corners[] = {{0, 0}, {w, 0}, {0, h}, {w, 0}, {w, h}, {0, h}};
+  for (auto [x, y] : corners) vert(x, y);
   return v;
 }
 double depthPlaneAt(uint32_t x, uint32_t y, uint32_t w, uint32_t h) {

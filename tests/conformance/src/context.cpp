@@ -279,7 +279,9 @@ Result runCase(const Case& c, rhi::Device& device, const std::filesystem::path& 
       r = c.run(ctx);
     } catch (const SkipCase& s) {
       r = ctx.result();
-      if (!ctx.failed()) {
+      if (ctx.failed()) {
+        r.message += "\n(then skipped: " + s.reason + ")";
+      } else {
         r.status = Status::Skipped;
         r.message = s.reason;
       }

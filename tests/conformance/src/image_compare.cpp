@@ -28,12 +28,14 @@ std::string sanitize(std::string_view s) {
   return out.empty() ? "image" : out;
 }
 
-std::string fmtTexel(const std::array<double, 4>& v, uint32_t n) {
+// A texel's values as the comparison sees them: 8-bit normalised formats as their codes.
+std::string fmtTexel(Format f, const std::array<double, 4>& v, uint32_t n) {
+  const bool codes = std::string_view(nativeUnit(f)) != "abs";
   std::ostringstream s;
   s.precision(7);
   s << "(";
-  for (uint32_t c = 0; c < n; ++c) s << (c ? ", " : "") << v[c];
-  s << ")";
+  for (uint32_t c = 0; c < n; ++c) s << (c ? ", " : "") << (codes ? nativeValue(f, c, v[c]) : v[c]);
+  s << ")" << (codes ? " codes" : "");
   return s.str();
 }
 
@@ -66,6 +68,9 @@ std::string writeImage(const std::filesystem::path& path, uint32_t w, uint32_t h
   auto out = OIIO::ImageOutput::create(path.string());
   if (!out) return "cannot create " + path.string() + ": " + OIIO::geterror();
   OIIO::ImageSpec spec(int(w), int(h), int(n), png ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+  // The texels as stored: colour not premultiplied by alpha (else a PNG writer divides by alpha,
+  // and texels with alpha 0 come out black).
+  spec.attribute("oiio:UnassociatedAlpha", 1);
   if (!out->open(path.string(), spec) || !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) ||
       !out->close())
     return "cannot write " + path.string() + ": " + out->geterror();
@@ -158,8 +163,8 @@ bool Context::compareExact(const rhi::ImageData& got, const rhi::ImageData& expe
       diff.at(x, y, 0) = err > 0 ? err : 1;
       maxError = std::max(maxError, err);
       if (++failing <= 8)
-        first += "\n  (" + std::to_string(x) + ", " + std::to_string(y) + "): got " + fmtTexel(g, n) +
-                 ", expected " + fmtTexel(e, n);
+        first += "\n  (" + std::to_string(x) + ", " + std::to_string(y) + "): got " + fmtTexel(f, g, n) +
+                 ", expected " + fmtTexel(f, e, n);
     }
   recordError(maxError, nativeUnit(f));
   if (failing == 0) return true;
@@ -204,7 +209,7 @@ bool Context::compareImage(const rhi::ImageData& got, const Image& expected, con
       }
       if (err > tol.threshold && ++failing <= 8)
         first += "\n  (" + std::to_string(x) + ", " + std::to_string(y) + "): got " +
-                 fmtTexel(g, expected.channels) + ", expected " + fmtTexel(e, expected.channels);
+                 fmtTexel(f, g, expected.channels) + ", expected " + fmtTexel(f, e, expected.channels);
     }
   recordError(maxError, unit);
   std::ostringstream msg;

@@ -1,0 +1,85 @@
+# The backend conformance suite (see include/squall/conformance.h).
+#
+# squall_conformance: the cases as a library, built in every configuration (the CLI's
+# `squall conformance` links it). With SQUALL_TESTS, squall_conformance_tests runs every case on
+# every backend named in SQUALL_CONFORMANCE_BACKENDS, one CTest test per (backend, case), named
+# "<backend>.<case>" and labelled "conformance;<backend>":
+#   ctest --test-dir build -L conformance --output-on-failure
+# Failure images go to $SQUALL_TEST_OUTPUT, or conformance-output/ in the test's working
+# directory (build/tests/conformance).
+find_package(OpenImageIO CONFIG REQUIRED)
+# Debian's OpenImageIO config names /usr/include/opencv4 (OpenCV is optional and usually not
+# installed), which CMake rejects: keep only the include folders that exist.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+  if(dirs)
+    set(existing)
+    foreach(dir IN LISTS dirs)
+      if(EXISTS "${dir}")
+        list(APPEND existing "${dir}")
+      endif()
+    endforeach()
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${existing}")
+  endif()
+endforeach()
+
+squall_add_shader_library(squall_conformance_shaders
+  SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders
+  SOURCES
+    pos_color.vert position.vert fullscreen.vert instanced.vert grid_quads.vert pulled_quads.vert
+    points.vert mismatch.vert
+    point_quads.geom
+    color.frag mrt.frag blend_source.frag sample_fullscreen.frag sample_depth.frag
+    sample_depth_compare.frag sample_lod.frag sample_array.frag sample_3d.frag mismatch.frag
+    storage_buffer.comp storage_image.comp atomic_append.comp write_indirect.comp
+    indirect_groups.comp ubo_layout.comp ssbo_layout.comp push_constants.comp)
+
+# The validation allow-list is embedded at build time; editing it reconfigures.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/validation-allowlist.txt SQUALL_ALLOWLIST_TEXT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/validation-allowlist.txt)
+configure_file(src/allowlist_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/allowlist_text.cpp @ONLY)
+
+add_library(squall_conformance STATIC
+  src/allowlist.cpp
+  src/cases.cpp
+  src/cases_clear.cpp
+  src/cases_compute.cpp
+  src/cases_copy.cpp
+  src/cases_draw.cpp
+  src/cases_errors.cpp
+  src/cases_layout.cpp
+  src/cases_raster.cpp
+  src/cases_sampling.cpp
+  src/context.cpp
+  src/helpers.cpp
+  src/image_compare.cpp
+  src/texels.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/allowlist_text.cpp)
+add_library(squall::conformance ALIAS squall_conformance)
+target_include_directories(squall_conformance PUBLIC include PRIVATE src)
+target_link_libraries(squall_conformance
+  PUBLIC squall::rhi
+  PRIVATE squall_conformance_shaders squall::shaders OpenImageIO::OpenImageIO)
+
+if(SQUALL_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(squall_conformance_tests test/conformance_test.cpp test/selftest.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
+  target_include_directories(squall_conformance_tests PRIVATE src)
+  target_link_libraries(squall_conformance_tests PRIVATE squall::conformance squall::backends GTest::gtest)
+
+  # SQUALL_CONFORMANCE_BACKENDS (top-level CMakeLists.txt) lists the backends built in.
+  # Every test of this folder is labelled "conformance" (a directory property, because a list
+  # value does not survive gtest_discover_tests' PROPERTIES), and each its backend's name.
+  set_property(DIRECTORY PROPERTY LABELS conformance)
+  # The suite's own maths (encodings, allow-list), no device needed.
+  gtest_discover_tests(squall_conformance_tests TEST_FILTER "conformance_selftest.*" DISCOVERY_TIMEOUT 60)
+  foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
+    # gtest_discover_tests marks "[  SKIPPED ]" output as skipped (SKIP_REGULAR_EXPRESSION).
+    gtest_discover_tests(squall_conformance_tests
+      TEST_FILTER "${backend}.*"
+      PROPERTIES LABELS ${backend}
+      DISCOVERY_TIMEOUT 60)
+  endforeach()
+endif()

@@ -1,0 +1,109 @@
+// The suite's own maths, checked without a device: the host encodings that expected values are
+// built from, the ULP distance, bilinear filtering and the validation allow-list's format.
+#include <gtest/gtest.h>
+
+#include <squall/conformance.h>
+
+#include <bit>
+#include <cmath>
+#include <set>
+
+#include "helpers.h"
+#include "texels.h"
+
+namespace squall::conformance {
+namespace {
+
+TEST(conformance_selftest, HalfEncoding) {
+  EXPECT_EQ(doubleToHalf(0.5), 0x3800);
+  EXPECT_EQ(doubleToHalf(-2.0), 0xC000);
+  EXPECT_EQ(doubleToHalf(65504.0), 0x7BFF);
+  EXPECT_EQ(doubleToHalf(1.0 / 3.0), 0x3555);
+  EXPECT_EQ(doubleToHalf(std::ldexp(1.0, -24)), 0x0001);      // smallest subnormal
+  EXPECT_EQ(doubleToHalf(70000.0), 0x7C00);                   // overflow: infinity
+  EXPECT_EQ(doubleToHalf(1.0 + std::ldexp(1.0, -11)), 0x3C00);      // tie: to even
+  EXPECT_EQ(doubleToHalf(1.0 + 3 * std::ldexp(1.0, -11)), 0x3C02);  // tie: to even
+  EXPECT_EQ(doubleToHalf(-0.0), 0x8000);
+  for (uint32_t h = 0; h < 0x10000; ++h) {
+    const double v = halfToDouble(uint16_t(h));
+    if (std::isnan(v)) continue;
+    ASSERT_EQ(doubleToHalf(v), h) << "half 0x" << std::hex << h;
+  }
+}
+
+TEST(conformance_selftest, R11G11B10Encoding) {
+  EXPECT_EQ(packR11G11B10(1.015625, 2.0, 0.28125), 0x3C1u | (0x400u << 11) | (0x1A4u << 22));
+  EXPECT_EQ(packR11G11B10(-1.0, 0.0, 0.0), 0u);  // no sign: negative clamps to 0
+  for (uint32_t r = 0; r < 0x7C0; ++r) {          // every finite 11-bit value round-trips
+    const auto rgb = unpackR11G11B10(r | (r << 11) | ((r >> 1) << 22));
+    ASSERT_EQ(packR11G11B10(rgb[0], rgb[1], rgb[2]), r | (r << 11) | ((r >> 1) << 22)) << r;
+  }
+}
+
+TEST(conformance_selftest, Srgb) {
+  EXPECT_NEAR(linearToSrgb(0.5) * 255, 187.516, 1e-3);
+  EXPECT_EQ(linearToSrgb(0.0), 0.0);
+  EXPECT_NEAR(linearToSrgb(1.0), 1.0, 1e-12);
+  for (int c = 0; c < 256; ++c) EXPECT_NEAR(linearToSrgb(srgbToLinear(c / 255.0)) * 255, c, 1e-9);
+}
+
+TEST(conformance_selftest, TexelsRoundTrip) {
+  const std::array<double, 4> v{51 / 255.0, 1.0, 0.0, 204 / 255.0};
+  const auto bytes = encodeTexelBytes(rhi::Format::RGBA8Unorm, v);
+  EXPECT_EQ(std::to_integer<int>(bytes[0]), 51);
+  EXPECT_EQ(std::to_integer<int>(bytes[3]), 204);
+  const auto snorm = encodeTexelBytes(rhi::Format::RG8Snorm, {-1.0, -64 / 127.0, 0, 0});
+  EXPECT_EQ(int8_t(std::to_integer<int>(snorm[0])), -127);
+  EXPECT_EQ(int8_t(std::to_integer<int>(snorm[1])), -64);
+  EXPECT_DOUBLE_EQ(decodeTexel(rhi::Format::RG8Snorm, snorm.data())[1], -64 / 127.0);
+}
+
+TEST(conformance_selftest, UlpDistance) {
+  EXPECT_EQ(ulpDistance(1.0f, std::nextafter(1.0f, 2.0f)), 1);
+  EXPECT_EQ(ulpDistance(-0.0f, 0.0f), 0);
+  const float tiny = std::bit_cast<float>(1u);
+  EXPECT_EQ(ulpDistance(-tiny, tiny), 2);
+  EXPECT_TRUE(std::isinf(ulpDistance(NAN, 1.0f)));
+}
+
+TEST(conformance_selftest, Bilinear) {
+  Image t(2, 1, 1);
+  t.at(0, 0, 0) = 0;
+  t.at(1, 0, 0) = 1;
+  EXPECT_DOUBLE_EQ(bilinearClamp(t, 0.5, 0.5)[0], 0.0);    // a texel centre
+  EXPECT_DOUBLE_EQ(bilinearClamp(t, 1.0, 0.5)[0], 0.5);    // between centres
+  EXPECT_DOUBLE_EQ(bilinearClamp(t, 1.25, 0.5)[0], 0.75);
+  EXPECT_DOUBLE_EQ(bilinearClamp(t, 0.1, 0.5)[0], 0.0);    // clamped at the edge
+}
+
+TEST(conformance_selftest, AllowList) {
+  const auto list = parseAllowList("# comment\n\nVUID-vkCmdDraw-None-1  # a reason\n", "test.txt");
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0].id, "VUID-vkCmdDraw-None-1");
+  EXPECT_EQ(list[0].reason, "a reason");
+  EXPECT_TRUE(isAllowed("VUID-vkCmdDraw-None-1: Validation Error: ...", list));
+  EXPECT_TRUE(isAllowed("VUID-vkCmdDraw-None-1", list));
+  EXPECT_FALSE(isAllowed("VUID-vkCmdDraw-None-10: another message", list));
+  EXPECT_FALSE(isAllowed("UNASSIGNED-x: VUID-vkCmdDraw-None-1", list));
+  try {
+    parseAllowList("\nVUID-x-1\n", "test.txt");
+    ADD_FAILURE() << "an entry without a reason must be rejected";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("test.txt:2"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(validationAllowList());  // the embedded list is well-formed
+}
+
+TEST(conformance_selftest, CaseTable) {
+  std::set<std::string> names;
+  for (const Case& c : cases()) {
+    EXPECT_TRUE(names.insert(c.name).second) << "duplicate case " << c.name;
+    EXPECT_FALSE(c.description.empty()) << c.name;
+    EXPECT_NE(c.run, nullptr) << c.name;
+  }
+  EXPECT_EQ(findCase("clear_rgba8")->name, "clear_rgba8");
+  EXPECT_EQ(findCase("no such case"), nullptr);
+}
+
+}  // namespace
+}  // namespace squall::conformance
