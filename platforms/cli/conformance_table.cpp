@@ -24,7 +24,7 @@ int conformance(const std::string& backend, const std::string& only, bool valida
     }
     std::printf("%s (%s)%s\n", name.c_str(), device->info().deviceName.c_str(),
                 device->info().validation ? ", validation on" : ", validation OFF");
-    std::printf("  %-34s %-8s %14s  %s\n", "case", "result", "max error", "note");
+    std::printf("  %-32s %-8s %-22s %s\n", "case", "result", "max error", "note");
     int counts[3] = {0, 0, 0};
     for (const auto& c : conformance::cases()) {
       if (!only.empty() && c.name.find(only) == std::string::npos) continue;
@@ -38,7 +38,8 @@ int conformance(const std::string& backend, const std::string& only, bool valida
       }
       std::string note = r.message;
       if (const auto nl = note.find('\n'); nl != std::string::npos) note = note.substr(0, nl) + " ...";
-      std::printf("  %-34s %-8s %14s  %s\n", c.name.c_str(), conformance::toString(r.status), err.c_str(), note.c_str());
+      if (r.status == conformance::Status::Passed && note.size() > 90) note = note.substr(0, 87) + "...";
+      std::printf("  %-32s %-8s %-22s %s\n", c.name.c_str(), conformance::toString(r.status), err.c_str(), note.c_str());
     }
     std::printf("  %s: %d passed, %d failed, %d skipped\n\n", name.c_str(), counts[0], counts[1], counts[2]);
     failedTotal += counts[1];
