@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(SQUALL_VULKAN "Build the Vulkan backend" ON)
+option(SQUALL_OPENGL "Build the OpenGL backend (GL 4.5 core and a GL 3.3 core stand-in)" ON)
 option(SQUALL_TESTS "Build the tests" ON)
 option(SQUALL_BENCH "Build the benchmarks" ON)
 option(SQUALL_WERROR "Treat warnings as errors" OFF)
@@ -39,6 +40,10 @@ include(SquallShaders)
 find_package(SPIRV-Tools REQUIRED CONFIG)
 find_package(spirv_cross_core REQUIRED CONFIG)
 
+if(SQUALL_TESTS)
+  enable_testing()  # before the backends: their own tests register with CTest too
+endif()
+
 add_subdirectory(rhi)
 add_subdirectory(shaders)
 add_subdirectory(backends)
@@ -50,8 +55,8 @@ set(SQUALL_CONFORMANCE_BACKENDS "")
 if(SQUALL_VULKAN)
   list(APPEND SQUALL_CONFORMANCE_BACKENDS vulkan)
 endif()
-
-if(SQUALL_TESTS)
-  enable_testing()
-  add_subdirectory(tests)
+if(SQUALL_OPENGL)
+  list(APPEND SQUALL_CONFORMANCE_BACKENDS opengl opengl33)
 endif()
+
+add_subdirectory(tests)

@@ -7,6 +7,9 @@
 #if SQUALL_HAVE_VULKAN
 #include <squall/backends/vulkan.h>
 #endif
+#if SQUALL_HAVE_OPENGL
+#include <squall/backends/opengl.h>
+#endif
 
 namespace squall {
 namespace {
@@ -15,6 +18,10 @@ std::vector<rhi::backend::BackendEntry> entries() {
   std::vector<rhi::backend::BackendEntry> list;
 #if SQUALL_HAVE_VULKAN
   list.push_back(backends::vulkan::entry());
+#endif
+#if SQUALL_HAVE_OPENGL
+  list.push_back(backends::opengl::entry45());
+  list.push_back(backends::opengl::entry33());
 #endif
   return list;
 }

@@ -34,15 +34,34 @@ bool overlaps(const TextureRange& a, const TextureRange& b) {
 
 }  // namespace
 
-CommandList::CommandList(Device* device, std::string name) : device_(device), stream_(std::make_unique<CommandStream>()) {
+CommandList::CommandList(Device* device, std::unique_ptr<CommandStream> stream, std::string name)
+    : device_(device), stream_(std::move(stream)) {
   stream_->name = std::move(name);
+}
+
+void CommandStream::reset() {
+  CommandStream fresh;
+  auto keep = [](auto& from, auto& to) {
+    from.clear();
+    std::swap(from, to);
+  };
+  keep(commands, fresh.commands);
+  keep(accesses, fresh.accesses);
+  keep(bound, fresh.bound);
+  keep(data, fresh.data);
+  keep(buffers, fresh.buffers);
+  keep(textures, fresh.textures);
+  keep(samplers, fresh.samplers);
+  keep(pipelines, fresh.pipelines);
+  keep(table, fresh.table);
+  *this = std::move(fresh);
 }
 CommandList::CommandList(CommandList&&) noexcept = default;
 CommandList& CommandList::operator=(CommandList&&) noexcept = default;
 CommandList::~CommandList() = default;
 
-std::string_view CommandList::name() const { return stream_->name; }
-size_t CommandList::commandCount() const { return stream_->commands.size(); }
+std::string_view CommandList::name() const { return stream_ ? std::string_view(stream_->name) : "(submitted)"; }
+size_t CommandList::commandCount() const { return stream_ ? stream_->commands.size() : 0; }
 
 // Helpers shared by the recording calls. A member-less struct with access to the internals.
 struct Recorder {
@@ -324,8 +343,9 @@ struct Checkpoint {
   }
 };
 
-#define REC                          \
-  Checkpoint checkpoint{*stream_};   \
+#define REC                                                                        \
+  if (!stream_) throw Error("a command list was used after it was submitted"); \
+  Checkpoint checkpoint{*stream_};                                                 \
   Recorder rec{*device_->impl_, *stream_}
 
 void CommandList::beginRenderPass(const RenderPassDesc& desc) {

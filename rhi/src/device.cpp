@@ -497,7 +497,30 @@ ImageData Device::readTexture(Texture h, uint32_t mip, uint32_t layer) {
 // ---------------------------------------------------------------------------------------------
 // Submission.
 CommandList Device::commands(std::string_view name) {
-  return CommandList(this, name.empty() ? std::string("commands") : std::string(name));
+  std::unique_ptr<CommandStream> stream;
+  if (impl_->freeStreams.empty()) {
+    stream = std::make_unique<CommandStream>();
+  } else {
+    stream = std::move(impl_->freeStreams.back());
+    impl_->freeStreams.pop_back();
+  }
+  return CommandList(this, std::move(stream), name.empty() ? std::string("commands") : std::string(name));
+}
+
+Device::Impl::Transient& Device::Impl::acquireTransient(uint64_t size) {
+  const SubmitId done = driver->completed();
+  Transient* best = nullptr;
+  for (auto& t : transients)
+    if (t.busyUntil <= done && t.size >= size && (!best || t.size < best->size)) best = &t;
+  if (best) return *best;
+  const uint64_t rounded = std::max<uint64_t>(64 * 1024, std::bit_ceil(size));
+  // Drop idle buffers too small to be reused before growing the set.
+  std::erase_if(transients, [&](const Transient& t) { return t.busyUntil <= done && t.size < size; });
+  Transient& t = transients.emplace_back();
+  t.size = rounded;
+  t.buffer = driver->createBuffer(
+      {.size = rounded, .usage = kBufferUniform, .memory = Memory::Upload, .name = "transient data"});
+  return t;
 }
 
 namespace {
@@ -616,12 +639,11 @@ SubmitId Device::submit(CommandList&& list) {
     throw Error(where + ": " + e.what() + " after the list was recorded");
   }
 
-  std::unique_ptr<BufferObject> transient;
+  Impl::Transient* transient = nullptr;
   if (!s.data.empty()) {
-    transient = d.driver->createBuffer(
-        {.size = s.data.size(), .usage = kBufferUniform, .memory = Memory::Upload, .name = s.name + " (transient data)"});
-    std::memcpy(d.driver->mappedPointer(transient.get()), s.data.data(), s.data.size());
-    d.driver->flushMapped(transient.get(), 0, s.data.size());
+    transient = &d.acquireTransient(s.data.size());
+    std::memcpy(d.driver->mappedPointer(transient->buffer.get()), s.data.data(), s.data.size());
+    d.driver->flushMapped(transient->buffer.get(), 0, s.data.size());
   }
   for (const auto& r : s.buffers) {
     auto& b = d.buffers.get(Buffer{r.index, r.generation});
@@ -630,7 +652,7 @@ SubmitId Device::submit(CommandList&& list) {
 
   const bool ts = caps().timestamps;
   auto enc = d.driver->begin(s.name, ts ? uint32_t(s.passNames.size() * 2) : 0);
-  Walker walker{d, s, *enc, transient.get(), {}};
+  Walker walker{d, s, *enc, transient ? transient->buffer.get() : nullptr, {}};
   for (const Command& c : s.commands) std::visit(walker, c);
   // Host reads of Readback buffers written here need the writes made visible to the host.
   Barrier toHost;
@@ -647,12 +669,14 @@ SubmitId Device::submit(CommandList&& list) {
   for (const auto& r : s.textures) d.textures.get(Texture{r.index, r.generation}).lastUse = id;
   for (auto h : s.samplers) d.samplers.get(h).lastUse = id;
   for (auto h : s.pipelines) d.pipelines.get(h).lastUse = id;
-  if (transient) d.graveyard.emplace_back(id, std::move(transient));
+  if (transient) transient->busyUntil = id;
   if (ts && !s.passNames.empty()) {
     d.passNames[id] = std::move(s.passNames);
     while (d.passNames.size() > 256) d.passNames.erase(d.passNames.begin());
   }
   d.collect();
+  s.reset();
+  if (d.freeStreams.size() < 8) d.freeStreams.push_back(std::move(list.stream_));
   return id;
 }
 

@@ -277,6 +277,9 @@ struct CommandStream {
   uint64_t indexOffset = 0;
   bool geometryDirty = true;  // vertex buffers changed since their accesses were recorded
   bool indexDirty = true;     // the index buffer likewise
+
+  // Empties the stream for reuse; its vectors keep their capacity (no allocation per list).
+  void reset();
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -297,6 +300,18 @@ struct Device::Impl {
 
   void bury(SubmitId lastUse, Grave g) { graveyard.emplace_back(lastUse, std::move(g)); collect(); }
   void collect();  // frees what completed work no longer uses
+
+  // Recycled per-submission storage: command streams and the upload buffers that carry a
+  // list's transient data (uniforms, updateBuffer sources). A buffer is reusable once the
+  // submission that read it has completed.
+  std::vector<std::unique_ptr<CommandStream>> freeStreams;
+  struct Transient {
+    SubmitId busyUntil = 0;
+    uint64_t size = 0;
+    std::unique_ptr<backend::BufferObject> buffer;
+  };
+  std::vector<Transient> transients;
+  Transient& acquireTransient(uint64_t size);
 
   Slot<BufferRec>& buffer(Buffer h) { return buffers.get(h); }
   Slot<TextureRec>& texture(Texture h) { return textures.get(h); }

@@ -6,8 +6,15 @@
 //   Dispatches/N   N dependent 1x1x1 dispatches (push constant per dispatch), submit, wait
 //   RecordDraws/N  recording only, no submit: the rhi's CommandList against a command buffer
 //
-// Each is reported as items_per_second (draws or dispatches per second). The validation layer
-// is off. Run: squall_bench_rhi_overhead --benchmark_min_time=0.2
+// Each is reported as items_per_second (draws or dispatches per second), from wall-clock time;
+// "CPU" is this thread's CPU time (the rhi's own cost shows there; lavapipe executes on its own
+// threads). The validation layer is off. Run:
+//   squall_bench_rhi_overhead --benchmark_min_time=0.5 --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true
+// On a small VM the N=10000 rhi cases are bimodal: each CommandList's command storage (about
+// 112 bytes per command) is allocated and freed per iteration, and when glibc returns it to the
+// kernel every iteration pays ~1000 page faults. GLIBC_TUNABLES=glibc.malloc.trim_threshold=
+// 268435456:glibc.malloc.mmap_threshold=268435456 shows the steady state without them.
 #include <squall/backends.h>
 #include <squall/backends/vulkan_native.h>
 #include <squall/rhi/device.h>

@@ -13,8 +13,9 @@ squall_cli_test(no_subcommand nonzero "A subcommand is required")
 if(SQUALL_VULKAN)
   squall_cli_test(devices_lists_vulkan zero "vulkan:\n  available:   yes\n  device:"
                   ARGS devices)
-  # No ICD: the loader finds no driver, and squall says so and what to do.
-  squall_cli_test(devices_without_vulkan_driver nonzero "available:   no: no Vulkan ICD found.*VK_ICD_FILENAMES"
+  # No ICD: the loader finds no driver, and squall says so and what to do. (The exit status is
+  # 0 when another backend is available.)
+  squall_cli_test(devices_without_vulkan_driver any "available:   no: no Vulkan ICD found.*VK_ICD_FILENAMES"
                   ARGS devices ENV VK_ICD_FILENAMES=/nonexistent/icd.json VK_DRIVER_FILES=/nonexistent/icd.json)
   squall_cli_test(conformance_table zero "vulkan: [0-9]+ passed, 0 failed"
                   ARGS conformance --backend vulkan --case clear_)

@@ -1,4 +1,4 @@
-# cmake -DCOMMAND="a;b;c" -DENV="K=V;..." -DRC=zero|nonzero -DEXPECT=regex -P expect.cmake
+# cmake -DCOMMAND="a;b;c" -DENV="K=V;..." -DRC=zero|nonzero|any -DEXPECT=regex -P expect.cmake
 # Runs COMMAND with ENV and checks its exit status and that its output matches EXPECT.
 set(cmd ${CMAKE_COMMAND} -E env ${ENV} ${COMMAND})
 execute_process(COMMAND ${cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)

@@ -41,6 +41,8 @@ class DeviceTest : public ::testing::TestWithParam<std::string> {
     }
     ADD_FAILURE() << "no error thrown";
   }
+  // Tests of compute work skip (counted as skipped) on a device without it.
+  bool lacksCompute() const { return !device_->caps().compute || !device_->caps().storageBuffers; }
   Pipeline fillPipeline() {
     return device_->createPipeline(ComputePipelineDesc{.compute = shader("fill.comp"), .name = "fill"});
   }
@@ -60,19 +62,20 @@ TEST(Backends, UnknownNameListsTheBuiltInBackends) {
 }
 
 TEST_P(DeviceTest, StaleAndNullHandlesAreErrorsNamingTheResource) {
-  Buffer b = device_->createBuffer({.size = 64, .usage = kBufferStorage, .name = "drops"});
+  Buffer b = device_->createBuffer({.size = 64, .usage = kBufferVertex, .name = "drops"});
   device_->destroy(b);
   expectError([&] { device_->readBuffer(b); }, {"stale", "drops", "destroyed"});
   expectError([&] { device_->destroy(b); }, {"stale", "drops"});
   expectError([&] { device_->desc(Buffer{}); }, {"null"});
   expectError([&] { device_->desc(Texture{12345, 1}); }, {"never created"});
   // A new buffer in any slot does not revive the old handle.
-  Buffer c = device_->createBuffer({.size = 64, .usage = kBufferStorage, .name = "other"});
+  Buffer c = device_->createBuffer({.size = 64, .usage = kBufferVertex, .name = "other"});
   expectError([&] { device_->readBuffer(b); }, {"stale"});
   device_->destroy(c);
 }
 
 TEST_P(DeviceTest, DestroyWhileInUseIsDeferredUntilTheWorkCompletes) {
+  if (lacksCompute()) GTEST_SKIP() << GetParam() << " has no compute with storage buffers";
   // Many dependent dispatches, then destroy everything before waiting: the GPU must finish with
   // valid objects (the validation layer would report a destroyed object in use) and the result
   // is still right.
@@ -105,6 +108,7 @@ TEST_P(DeviceTest, DestroyWhileInUseIsDeferredUntilTheWorkCompletes) {
 }
 
 TEST_P(DeviceTest, ChainedDispatchesSeeEachOthersWrites) {
+  if (lacksCompute()) GTEST_SKIP() << GetParam() << " has no compute with storage buffers";
   // a -> b -> a -> b: each dispatch reads what the previous one wrote (read after write) and
   // overwrites what an earlier one read (write after read). Expected: ((x*2+1)*2+1)*2+1 ...
   const uint32_t n = 1024;
@@ -182,7 +186,7 @@ TEST_P(DeviceTest, FormatUsageTheDeviceLacksIsAnError) {
 }
 
 TEST_P(DeviceTest, OutOfRangeCopiesAndBindings) {
-  Buffer a = device_->createBuffer({.size = 256, .usage = kBufferStorage, .name = "small"});
+  Buffer a = device_->createBuffer({.size = 256, .usage = kBufferVertex, .name = "small"});
   Buffer b = device_->createBuffer({.size = 128, .usage = kBufferVertex, .name = "smaller"});
   CommandList cmd = device_->commands("bad copies");
   expectError([&] { cmd.copyBuffer(a, 0, b, 64, 128); }, {"smaller", "out of range", "128 bytes"});
@@ -201,6 +205,7 @@ TEST_P(DeviceTest, OutOfRangeCopiesAndBindings) {
 }
 
 TEST_P(DeviceTest, DrawAndDispatchCheckWhatThePipelineNeeds) {
+  if (lacksCompute()) GTEST_SKIP() << GetParam() << " has no compute with storage buffers";
   Pipeline p = fillPipeline();
   Buffer uniform = device_->createBuffer({.size = 256, .usage = kBufferUniform, .name = "not-storage"});
   CommandList cmd = device_->commands("checks");
@@ -235,7 +240,7 @@ TEST_P(DeviceTest, UnfinishedPassesAndDestroyedResourcesFailTheSubmit) {
 TEST_P(DeviceTest, TimestampsArePerPassAndOrdered) {
   if (!device_->caps().timestamps) GTEST_SKIP() << "no timestamps on " << GetParam();
   Texture t = device_->createTexture({.width = 64, .height = 64, .usage = kTextureRenderTarget, .name = "ts"});
-  Buffer b = device_->createBuffer({.size = 1 << 16, .usage = kBufferStorage, .name = "ts-buffer"});
+  Buffer b = device_->createBuffer({.size = 1 << 16, .name = "ts-buffer"});
   CommandList cmd = device_->commands("timed");
   cmd.beginRenderPass({.name = "first", .colors = {{.texture = t}}});
   cmd.endRenderPass();

@@ -138,17 +138,11 @@ void Context::destroyRetired(bool all) {
 namespace {
 
 VKAPI_ATTR VkBool32 VKAPI_CALL onDebugMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                              VkDebugUtilsMessageTypeFlagsEXT types,
+                                              VkDebugUtilsMessageTypeFlagsEXT /*types*/,
                                               const VkDebugUtilsMessengerCallbackDataEXT* data,
                                               void* user) {
   if (!(severity & (VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
                     VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)))
-    return VK_FALSE;
-  // The one performance warning squall's layout policy causes by design: every image lives in
-  // GENERAL, and the layer advises TRANSFER_*_OPTIMAL on each copy. Not a correctness issue;
-  // every other warning (performance ones included) is collected.
-  if (types == VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT && data->pMessageIdName &&
-      std::strcmp(data->pMessageIdName, "UNASSIGNED-CoreValidation-DrawState-InvalidImageLayout") == 0)
     return VK_FALSE;
   auto* ctx = static_cast<Context*>(user);
   std::string line = data->pMessageIdName ? data->pMessageIdName : "(no message id)";

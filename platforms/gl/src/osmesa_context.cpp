@@ -66,7 +66,8 @@ class OSMesaContextImpl final : public Context {
     makeCurrent();
   }
   ~OSMesaContextImpl() override {
-    if (api_.getCurrentContext() == ctx_) api_.makeCurrent(nullptr, nullptr, 0, 0, 0);
+    // OSMesaDestroyContext unbinds a current context itself (OSMesaMakeCurrent(NULL, ...)
+    // crashes Mesa 22.3's gallium OSMesa).
     api_.destroyContext(ctx_);
   }
   void makeCurrent() override {

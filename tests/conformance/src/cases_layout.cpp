@@ -194,6 +194,8 @@ Result reflectionBindings(Context& ctx) {
       {"pulled_quads.vert", 0, "Quads", rhi::BindingType::StorageBuffer, 0},
       {"sample_fullscreen.frag", 0, "tex", rhi::BindingType::SampledTexture, 0},
   };
+  // Most of these shaders are compute shaders over storage buffers: the device must accept them.
+  ctx.require(ctx.caps().compute && ctx.caps().storageBuffers, "compute shaders with storage buffers");
   for (const Expected& e : expected) {
     const rhi::ShaderReflection& r = ctx.device().reflection(ctx.shader(e.shader));
     const std::string where = std::string(e.shader) + " set 0 binding " + std::to_string(e.binding);

@@ -130,7 +130,7 @@ class CommandList {
 
  private:
   friend class Device;
-  CommandList(Device* device, std::string name);
+  CommandList(Device* device, std::unique_ptr<CommandStream> stream, std::string name);
   Device* device_;
   std::unique_ptr<CommandStream> stream_;
 };

@@ -1,0 +1,15 @@
+// squall OpenGL backend: two registry entries from one backend.
+//   "opengl"    OpenGL 4.5 core: compute, storage buffers/images, indirect draws.
+//   "opengl33"  OpenGL 3.3 core, a stand-in for a lower-class platform: no compute, no storage
+//               buffers or images, no indirect draws (reported so in its capabilities).
+// The headless context comes from platforms/gl: SQUALL_GL_PLATFORM=osmesa (default) or egl.
+#pragma once
+
+#include <squall/rhi/driver.h>
+
+namespace squall::backends::opengl {
+
+rhi::backend::BackendEntry entry45();
+rhi::backend::BackendEntry entry33();
+
+}  // namespace squall::backends::opengl
