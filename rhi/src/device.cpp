@@ -496,7 +496,7 @@ ImageData Device::readTexture(Texture h, uint32_t mip, uint32_t layer) {
 
 // ---------------------------------------------------------------------------------------------
 // Submission.
-CommandList Device::commands(std::string_view name) {
+CommandList Device::commands(std::string_view name, const CommandOptions& options) {
   std::unique_ptr<CommandStream> stream;
   if (impl_->freeStreams.empty()) {
     stream = std::make_unique<CommandStream>();
@@ -504,6 +504,7 @@ CommandList Device::commands(std::string_view name) {
     stream = std::move(impl_->freeStreams.back());
     impl_->freeStreams.pop_back();
   }
+  stream->timestamps = options.timestamps;
   return CommandList(this, std::move(stream), name.empty() ? std::string("commands") : std::string(name));
 }
 
@@ -650,7 +651,7 @@ SubmitId Device::submit(CommandList&& list) {
     if (b.value.desc.memory == Memory::Upload) d.driver->flushMapped(b.value.object.get(), 0, b.value.desc.size);
   }
 
-  const bool ts = caps().timestamps;
+  const bool ts = caps().timestamps && s.timestamps;
   auto enc = d.driver->begin(s.name, ts ? uint32_t(s.passNames.size() * 2) : 0);
   Walker walker{d, s, *enc, transient ? transient->buffer.get() : nullptr, {}};
   for (const Command& c : s.commands) std::visit(walker, c);

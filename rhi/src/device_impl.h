@@ -252,6 +252,7 @@ using Command = std::variant<cmd::BeginRenderPass, cmd::EndRenderPass, cmd::Begi
 
 struct CommandStream {
   std::string name;
+  bool timestamps = false;  // CommandOptions::timestamps
   std::vector<Command> commands;
   std::vector<AccessRecord> accesses;
   std::vector<Bound> bound;

@@ -11,10 +11,9 @@
 // threads). The validation layer is off. Run:
 //   squall_bench_rhi_overhead --benchmark_min_time=0.5 --benchmark_repetitions=5
 //       --benchmark_report_aggregates_only=true
-// On a small VM the N=10000 rhi cases are bimodal: each CommandList's command storage (about
-// 112 bytes per command) is allocated and freed per iteration, and when glibc returns it to the
-// kernel every iteration pays ~1000 page faults. GLIBC_TUNABLES=glibc.malloc.trim_threshold=
-// 268435456:glibc.malloc.mmap_threshold=268435456 shows the steady state without them.
+// The Device recycles command storage and transient upload buffers across lists, so the
+// steady state has no allocation per list (before it did, N=10000 paid ~1000 page faults per
+// iteration when glibc returned the storage to the kernel).
 #include <squall/backends.h>
 #include <squall/backends/vulkan_native.h>
 #include <squall/rhi/device.h>
@@ -67,8 +66,8 @@ struct RhiSide {
     touch = device->createPipeline(rhi::ComputePipelineDesc{.compute = cs, .name = "bench.touch"});
   }
 
-  rhi::CommandList recordDraws(int64_t n) {
-    rhi::CommandList cmd = device->commands("draws");
+  rhi::CommandList recordDraws(int64_t n, bool timestamps = false) {
+    rhi::CommandList cmd = device->commands("draws", {.timestamps = timestamps});
     cmd.beginRenderPass({.name = "draws", .colors = {{.texture = target}}});
     cmd.setPipeline(triangle);
     for (int64_t i = 0; i < n; ++i) cmd.draw(3);
@@ -445,6 +444,15 @@ void Draws_Rhi(benchmark::State& state) {
   }
   setItems(state);
 }
+// The same with the rhi's per-pass timestamps on (what `squall bench` uses): their cost is the
+// driver's, shown beside the overhead rather than hidden in it.
+void Draws_RhiTimestamps(benchmark::State& state) {
+  for (auto _ : state) {
+    auto& d = *g->rhi.device;
+    d.wait(d.submit(g->rhi.recordDraws(state.range(0), true)));
+  }
+  setItems(state);
+}
 void Draws_Raw(benchmark::State& state) {
   for (auto _ : state) {
     g->raw.recordDraws(state.range(0));
@@ -492,6 +500,7 @@ void RecordDraws_Raw(benchmark::State& state) {
   BENCHMARK(fn)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond)->UseRealTime()
 SQUALL_BENCH(Draws_Rhi);
 SQUALL_BENCH(Draws_Raw);
+SQUALL_BENCH(Draws_RhiTimestamps);
 SQUALL_BENCH(Dispatches_Rhi);
 SQUALL_BENCH(Dispatches_Raw);
 SQUALL_BENCH(RecordDraws_Rhi);

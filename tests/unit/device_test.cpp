@@ -241,7 +241,7 @@ TEST_P(DeviceTest, TimestampsArePerPassAndOrdered) {
   if (!device_->caps().timestamps) GTEST_SKIP() << "no timestamps on " << GetParam();
   Texture t = device_->createTexture({.width = 64, .height = 64, .usage = kTextureRenderTarget, .name = "ts"});
   Buffer b = device_->createBuffer({.size = 1 << 16, .name = "ts-buffer"});
-  CommandList cmd = device_->commands("timed");
+  CommandList cmd = device_->commands("timed", {.timestamps = true});
   cmd.beginRenderPass({.name = "first", .colors = {{.texture = t}}});
   cmd.endRenderPass();
   cmd.beginPass("second");

@@ -121,7 +121,7 @@ Result timestampsMonotonic(Context& ctx) {
   ctx.require(ctx.caps().timestamps, "timestamps");
   rhi::Texture t = renderTarget(ctx, Format::RGBA8Unorm, 64, 64, "timed-target");
   rhi::Buffer buf = ctx.buffer({.size = 1 << 16, .name = "timed-buffer"});
-  rhi::CommandList cmd = ctx.device().commands("timestamps");
+  rhi::CommandList cmd = ctx.device().commands("timestamps", {.timestamps = true});
   cmd.beginRenderPass({.name = "first", .colors = {{.texture = t, .clear = {1, 0, 0, 1}}}});
   cmd.endRenderPass();
   cmd.beginPass("second");

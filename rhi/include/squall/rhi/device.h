@@ -135,6 +135,14 @@ class CommandList {
   std::unique_ptr<CommandStream> stream_;
 };
 
+// Options of one command list.
+struct CommandOptions {
+  // Write a timestamp at the begin and end of every pass (render pass or beginPass/endPass),
+  // read with Device::timings. Off by default: on some drivers (lavapipe) a timestamp costs a
+  // pipeline drain, tens of microseconds per pass.
+  bool timestamps = false;
+};
+
 class Device {
  public:
   explicit Device(std::unique_ptr<backend::Driver> driver);
@@ -177,12 +185,13 @@ class Device {
   // is valid after wait() on the submission that wrote it.
   std::span<std::byte> map(Buffer h);
 
-  CommandList commands(std::string_view name = {});
+  CommandList commands(std::string_view name = {}, const CommandOptions& options = {});
   SubmitId submit(CommandList&& commands);
   void wait(SubmitId id);
   void waitIdle();
   bool isComplete(SubmitId id);
-  // Per-pass timestamps of a submission (waits for it). Empty without timestamp support.
+  // Per-pass timestamps of a submission (waits for it). Empty when the list was recorded
+  // without CommandOptions::timestamps or the device has no timestamps.
   std::vector<PassTiming> timings(SubmitId id);
 
   // Validation-layer / debug-output messages since the last call.
