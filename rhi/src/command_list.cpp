@@ -54,6 +54,7 @@ void CommandStream::reset() {
   keep(samplers, fresh.samplers);
   keep(pipelines, fresh.pipelines);
   keep(table, fresh.table);
+  keep(bindingAccesses, fresh.bindingAccesses);
   *this = std::move(fresh);
 }
 CommandList::CommandList(CommandList&&) noexcept = default;
@@ -167,9 +168,15 @@ struct Recorder {
   }
 
   // Snapshots and validates what the pipeline's layout needs, and records its accesses.
+  void bindingAccess(ResourceRef r, uint32_t stages, uint32_t acc, const TextureRange& range = {0, ~0u, 0, ~0u}) {
+    s.bindingAccesses.push_back({r, stages, acc, range});
+    access(r, stages, acc, range);
+  }
+
   void flushBindings(const PipelineRec& p, const std::string& pipeName) {
     if (!s.bindingsDirty) return;
     s.bindingsDirty = false;
+    s.bindingAccesses.clear();
     const uint32_t first = uint32_t(s.bound.size());
     for (const BindingInfo& info : p.bindings) {
       auto it = std::find_if(s.table.begin(), s.table.end(),
@@ -206,7 +213,7 @@ struct Recorder {
                                : info.readOnly ? uint32_t(kAccessShaderRead)
                                : info.writeOnly ? uint32_t(kAccessShaderWrite)
                                                 : uint32_t(kAccessShaderRead | kAccessShaderWrite);
-          access(ref(b.buffer), stages, acc);
+          bindingAccess(ref(b.buffer), stages, acc);
         }
       } else {
         auto& tex = texture(b.texture);
@@ -241,7 +248,7 @@ struct Recorder {
             fail("texture " + quoted(tex.name) + " (" + formatInfo(d.format).name +
                  ") cannot be linearly filtered on this device, but sampler " + quoted(smp.name) + " filters linearly");
           s.samplers.push_back(b.sampler);
-          access(ref(b.texture), stages, kAccessShaderRead, b.range);
+          bindingAccess(ref(b.texture), stages, kAccessShaderRead, b.range);
         } else {
           if (!(d.usage & kTextureStorage))
             fail("texture " + quoted(tex.name) + " is bound to " + what + " but was not created with kTextureStorage");
@@ -251,12 +258,19 @@ struct Recorder {
           const uint32_t acc = info.readOnly ? uint32_t(kAccessShaderRead)
                                : info.writeOnly ? uint32_t(kAccessShaderWrite)
                                                 : uint32_t(kAccessShaderRead | kAccessShaderWrite);
-          access(ref(b.texture), stages, acc, b.range);
+          bindingAccess(ref(b.texture), stages, acc, b.range);
         }
       }
       s.bound.push_back(b);
     }
     s.commands.push_back(cmd::SetBindings{first, uint32_t(s.bound.size()) - first});
+  }
+
+  // A dispatch with the bindings of the previous one: the same accesses again (each dispatch
+  // outside a render pass gets its own barrier), without validating the snapshot again.
+  void bindingsForDispatch(const PipelineRec& p, const std::string& pipeName) {
+    if (s.bindingsDirty) return flushBindings(p, pipeName);
+    for (const AccessRecord& a : s.bindingAccesses) s.accesses.push_back(a);
   }
 
   void setBound(Bound b) {
@@ -674,8 +688,7 @@ void CommandList::dispatch(uint32_t x, uint32_t y, uint32_t z) {
       rec.fail("dispatch of " + std::to_string(n[i]) + " workgroups in dimension " + std::to_string(i) +
                " exceeds the device's " + std::to_string(lim.maxWorkgroupCount[i]));
   const size_t at = rec.beginCommandAccesses();
-  stream_->bindingsDirty = true;  // outside render passes, each dispatch records its own accesses
-  rec.flushBindings(p, device_->impl_->pipelines.get(stream_->pipeline).name);
+  rec.bindingsForDispatch(p, device_->impl_->pipelines.get(stream_->pipeline).name);
   rec.endCommandAccesses(at);
   stream_->commands.push_back(cmd::Dispatch{x, y, z});
 }
@@ -689,8 +702,7 @@ void CommandList::dispatchIndirect(Buffer args, uint64_t offset) {
   if (offset % 4) rec.fail("indirect dispatch offset must be a multiple of 4");
   rec.checkRange(b, offset, sizeof(DispatchIndirectArgs), "indirect dispatch");
   const size_t at = rec.beginCommandAccesses();
-  stream_->bindingsDirty = true;
-  rec.flushBindings(p, device_->impl_->pipelines.get(stream_->pipeline).name);
+  rec.bindingsForDispatch(p, device_->impl_->pipelines.get(stream_->pipeline).name);
   rec.access(rec.ref(args), kStageDrawIndirect, kAccessIndirectRead);
   rec.endCommandAccesses(at);
   stream_->commands.push_back(cmd::DispatchIndirect{args, offset});

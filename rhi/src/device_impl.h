@@ -272,6 +272,7 @@ struct CommandStream {
   Pipeline pipeline;
   std::vector<Bound> table;  // what is bound, by (set, binding), sorted
   bool bindingsDirty = true;
+  std::vector<AccessRecord> bindingAccesses;  // of the last validated binding snapshot
   std::vector<Buffer> vertexBuffers;
   Buffer indexBuffer;
   IndexType indexType = IndexType::Uint32;
