@@ -15,7 +15,7 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
   libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev
   glslang-dev glslang-tools spirv-tools spirv-cross libspirv-cross-c-shared-dev
-  libglm-dev libopenimageio-dev libcli11-dev
+  libopenimageio-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 missing=()
