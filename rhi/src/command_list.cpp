@@ -332,6 +332,21 @@ struct Recorder {
     }
     flushBindings(p, pipeName);
   }
+
+  void indirectDraw(Buffer args, uint64_t offset, uint32_t drawCount, uint32_t stride, bool indexed) {
+    const auto& caps = dev.driver->caps();
+    if (!caps.drawIndirect) fail("indirect draws are not supported by this device");
+    if (drawCount > 1 && !caps.multiDrawIndirect) fail("multi-draw indirect is not supported by this device");
+    drawState(indexed);
+    auto& b = buffer(args);
+    needUsage(b, kBufferIndirect, "indirect arguments");
+    const uint32_t argsSize = indexed ? sizeof(DrawIndexedIndirectArgs) : sizeof(DrawIndirectArgs);
+    if (offset % 4 || stride % 4 || stride < argsSize) fail("indirect offset/stride misaligned");
+    checkRange(b, offset, uint64_t(stride) * (drawCount ? drawCount - 1 : 0) + argsSize,
+               indexed ? "indexed indirect draw" : "indirect draw");
+    access(ref(args), kStageDrawIndirect, kAccessIndirectRead);
+    s.commands.push_back(cmd::DrawIndirect{args, offset, drawCount, stride, indexed});
+  }
 };
 
 // Undoes what a recording call appended when it throws: nothing is half-recorded.
@@ -650,31 +665,12 @@ void CommandList::drawIndexed(uint32_t indexCount, uint32_t instanceCount, uint3
 
 void CommandList::drawIndirect(Buffer args, uint64_t offset, uint32_t drawCount, uint32_t stride) {
   REC;
-  const auto& caps = device_->caps();
-  if (!caps.drawIndirect) rec.fail("indirect draws are not supported by this device");
-  if (drawCount > 1 && !caps.multiDrawIndirect) rec.fail("multi-draw indirect is not supported by this device");
-  rec.drawState(false);
-  auto& b = rec.buffer(args);
-  rec.needUsage(b, kBufferIndirect, "indirect arguments");
-  if (offset % 4 || stride % 4 || stride < sizeof(DrawIndirectArgs)) rec.fail("indirect offset/stride misaligned");
-  rec.checkRange(b, offset, uint64_t(stride) * (drawCount ? drawCount - 1 : 0) + sizeof(DrawIndirectArgs), "indirect draw");
-  rec.access(rec.ref(args), kStageDrawIndirect, kAccessIndirectRead);
-  stream_->commands.push_back(cmd::DrawIndirect{args, offset, drawCount, stride, false});
+  rec.indirectDraw(args, offset, drawCount, stride, false);
 }
 
 void CommandList::drawIndexedIndirect(Buffer args, uint64_t offset, uint32_t drawCount, uint32_t stride) {
   REC;
-  const auto& caps = device_->caps();
-  if (!caps.drawIndirect) rec.fail("indirect draws are not supported by this device");
-  if (drawCount > 1 && !caps.multiDrawIndirect) rec.fail("multi-draw indirect is not supported by this device");
-  rec.drawState(true);
-  auto& b = rec.buffer(args);
-  rec.needUsage(b, kBufferIndirect, "indirect arguments");
-  if (offset % 4 || stride % 4 || stride < sizeof(DrawIndexedIndirectArgs)) rec.fail("indirect offset/stride misaligned");
-  rec.checkRange(b, offset, uint64_t(stride) * (drawCount ? drawCount - 1 : 0) + sizeof(DrawIndexedIndirectArgs),
-                 "indexed indirect draw");
-  rec.access(rec.ref(args), kStageDrawIndirect, kAccessIndirectRead);
-  stream_->commands.push_back(cmd::DrawIndirect{args, offset, drawCount, stride, true});
+  rec.indirectDraw(args, offset, drawCount, stride, true);
 }
 
 void CommandList::dispatch(uint32_t x, uint32_t y, uint32_t z) {
