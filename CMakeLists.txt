@@ -40,6 +40,12 @@ include(SquallShaders)
 find_package(SPIRV-Tools REQUIRED CONFIG)
 find_package(spirv_cross_core REQUIRED CONFIG)
 
+# Executables run under ASan in tests add these sources (see tests/keep_modules.cpp).
+set(SQUALL_TEST_SANITIZER_SOURCES "")
+if(SQUALL_SANITIZE MATCHES "address")
+  set(SQUALL_TEST_SANITIZER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/keep_modules.cpp)
+endif()
+
 if(SQUALL_TESTS)
   enable_testing()  # before the backends: their own tests register with CTest too
 endif()
