@@ -5,6 +5,9 @@
 # every backend named in SQUALL_CONFORMANCE_BACKENDS, one CTest test per (backend, case), named
 # "<backend>.<case>" and labelled "conformance;<backend>":
 #   ctest --test-dir build -L conformance --output-on-failure
+# and, when vulkan is among them, one per (other backend, case) comparing that backend's outputs
+# with vulkan's, named "agreement.<backend>.<case>" and labelled "agreement;<backend>":
+#   ctest --test-dir build -L agreement --output-on-failure
 # Failure images go to $SQUALL_TEST_OUTPUT, or conformance-output/ in the test's working
 # directory (build/tests/conformance).
 find_package(OpenImageIO CONFIG REQUIRED)
@@ -41,6 +44,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 configure_file(src/allowlist_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/allowlist_text.cpp @ONLY)
 
 add_library(squall_conformance STATIC
+  src/agreement.cpp
   src/allowlist.cpp
   src/cases.cpp
   src/cases_clear.cpp
@@ -70,16 +74,43 @@ if(SQUALL_TESTS)
   target_link_libraries(squall_conformance_tests PRIVATE squall::conformance squall::backends GTest::gtest)
 
   # SQUALL_CONFORMANCE_BACKENDS (top-level CMakeLists.txt) lists the backends built in.
-  # Every test of this folder is labelled "conformance" (a directory property, because a list
-  # value does not survive gtest_discover_tests' PROPERTIES), and each its backend's name.
-  set_property(DIRECTORY PROPERTY LABELS conformance)
+  # Labels: "conformance;<backend>" for the cases, "conformance" for the self-tests,
+  # "agreement;<backend>" for the agreement tests. A list value does not survive
+  # gtest_discover_tests' PROPERTIES, so each call names its tests' list (TEST_LIST) and a CTest
+  # script included after the discovered tests (conformance_labels.cmake) labels each list.
+  set(labels_script "")
+  macro(squall_label_discovered list labels)
+    string(APPEND labels_script
+      "if(${list})\n  set_tests_properties(\${${list}} PROPERTIES LABELS \"${labels}\")\n"
+      "elseif(NOT DEFINED ${list})  # not built yet: gtest_discover_tests added a NOT_BUILT test\n"
+      "  set_tests_properties(squall_conformance_tests_NOT_BUILT PROPERTIES LABELS \"${labels}\")\n"
+      "endif()\n")
+  endmacro()
   # The suite's own maths (encodings, allow-list), no device needed.
-  gtest_discover_tests(squall_conformance_tests TEST_FILTER "conformance_selftest.*" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(squall_conformance_tests TEST_FILTER "conformance_selftest.*"
+    TEST_LIST squall_conformance_selftest_tests DISCOVERY_TIMEOUT 60)
+  squall_label_discovered(squall_conformance_selftest_tests "conformance")
   foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
     # gtest_discover_tests marks "[  SKIPPED ]" output as skipped (SKIP_REGULAR_EXPRESSION).
     gtest_discover_tests(squall_conformance_tests
       TEST_FILTER "${backend}.*"
-      PROPERTIES LABELS ${backend}
+      TEST_LIST squall_conformance_${backend}_tests
       DISCOVERY_TIMEOUT 60)
+    squall_label_discovered(squall_conformance_${backend}_tests "conformance;${backend}")
   endforeach()
+  # Agreement: every case on each other backend against vulkan ("agreement.<backend>.<case>").
+  if(vulkan IN_LIST SQUALL_CONFORMANCE_BACKENDS)
+    foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
+      if(NOT backend STREQUAL "vulkan")
+        gtest_discover_tests(squall_conformance_tests
+          TEST_FILTER "agreement.${backend}.*"
+          TEST_LIST squall_agreement_${backend}_tests
+          DISCOVERY_TIMEOUT 60)
+        squall_label_discovered(squall_agreement_${backend}_tests "agreement;${backend}")
+      endif()
+    endforeach()
+  endif()
+  # After gtest_discover_tests' own include files (TEST_INCLUDE_FILES are read in order).
+  file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/conformance_labels.cmake CONTENT "${labels_script}")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/conformance_labels.cmake)
 endif()

@@ -200,6 +200,7 @@ bool Context::expectUlp(float got, float expected, uint32_t maxUlp, std::string_
 
 bool Context::expectBytes(std::span<const std::byte> got, std::span<const std::byte> expected,
                           std::string_view what) {
+  recordOutput({.what = std::string(what), .bytes = std::vector<std::byte>(got.begin(), got.end())});
   if (got.size() != expected.size()) {
     fail(std::string(what) + ": got " + std::to_string(got.size()) + " bytes, expected " +
          std::to_string(expected.size()));
@@ -263,7 +264,18 @@ Result Context::result() const {
            errors_[i].first;
   r.message = msg;
   r.artifacts = artifacts_;
+  r.outputs = outputs_;
   return r;
+}
+
+std::string Context::recordOutput(Output output) {
+  auto taken = [this](const std::string& name) {
+    return std::any_of(outputs_.begin(), outputs_.end(), [&](const Output& o) { return o.what == name; });
+  };
+  const std::string base = output.what;
+  for (int n = 2; taken(output.what); ++n) output.what = base + " #" + std::to_string(n);
+  outputs_.push_back(std::move(output));
+  return outputs_.back().what;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -10,11 +10,10 @@
 #include <cstring>
 #include <sstream>
 
+#include "image_io.h"
 #include "texels.h"
 
 namespace squall::conformance {
-
-namespace {
 
 using rhi::Format;
 
@@ -60,6 +59,8 @@ double channelError(Unit u, Format f, uint32_t c, double got, double expected) {
   return INFINITY;
 }
 
+namespace {
+
 // Writes w x h pixels of n channels (display values) to path; returns an error or "".
 std::string writeImage(const std::filesystem::path& path, uint32_t w, uint32_t h, uint32_t n,
                        const std::vector<float>& pixels, bool png) {
@@ -93,6 +94,8 @@ std::vector<float> displayPixels(const Image& img, Format f, uint32_t& channelsO
   return px;
 }
 
+}  // namespace
+
 Image decodeImage(const rhi::ImageData& img) {
   const uint32_t n = rhi::formatInfo(img.format).channels;
   Image out(img.width, img.height, n);
@@ -101,43 +104,43 @@ Image decodeImage(const rhi::ImageData& img) {
   return out;
 }
 
-}  // namespace
-
-std::filesystem::path Context::artifactPath(std::string_view what, std::string_view kind,
-                                            std::string_view ext) const {
-  return outputDir_ / sanitize(backend()) / sanitize(caseName_) /
-         (sanitize(what) + "." + std::string(kind) + "." + std::string(ext));
-}
-
-void Context::writeFailureImages(const rhi::ImageData& got, const Image& expected, const Image& diff,
-                                 double maxError, std::string_view what) {
-  const bool png = isPngFormat(got.format);
+std::string writeComparisonImages(const std::filesystem::path& dir, std::string_view what, Format format,
+                                  const std::vector<std::pair<std::string, Image>>& images, const Image& diff,
+                                  double maxError, std::vector<std::string>& written) {
+  const bool png = isPngFormat(format);
   const char* ext = png ? "png" : "exr";
   uint32_t n = 0;
-  std::string written, problems;
+  std::string names, problems;
   auto emit = [&](std::string_view kind, const Image& img, Format displayFormat) {
-    const auto path = artifactPath(what, kind, ext);
+    const auto path = dir / (sanitize(what) + "." + sanitize(kind) + "." + ext);
     const std::vector<float> px = displayPixels(img, displayFormat, n);
     if (std::string err = writeImage(path, img.width, img.height, n, px, png); !err.empty()) {
       problems += "\n  " + err;
       return;
     }
-    artifacts_.push_back(path.string());
-    written += "\n  " + path.string();
+    written.push_back(path.string());
+    names += "\n  " + path.string();
   };
-  emit("result", decodeImage(got), got.format);
-  emit("expected", expected, got.format);
+  for (const auto& [kind, img] : images) emit(kind, img, format);
   // The difference, scaled so that the largest error is white: small errors stay visible.
   Image scaled = diff;
   const double scale = maxError > 0 && std::isfinite(maxError) ? 1.0 / maxError : 1.0;
   for (double& v : scaled.values) v = std::isfinite(v) ? v * scale : 1.0;
   emit("difference", scaled, Format::R32F);
-  std::string msg = "images (difference scaled x" + std::to_string(scale) + ", white = max error):" + written;
+  std::string msg = "images (difference scaled x" + std::to_string(scale) + ", white = max error):" + names;
   if (!problems.empty()) msg += "\n could not write:" + problems;
-  messages_.push_back(msg);
+  return msg;
+}
+
+void Context::writeFailureImages(const rhi::ImageData& got, const Image& expected, const Image& diff,
+                                 double maxError, std::string_view what) {
+  const auto dir = outputDir_ / sanitize(backend()) / sanitize(caseName_);
+  messages_.push_back(writeComparisonImages(dir, what, got.format, {{"result", decodeImage(got)}, {"expected", expected}},
+                                            diff, maxError, artifacts_));
 }
 
 bool Context::compareExact(const rhi::ImageData& got, const rhi::ImageData& expected, std::string_view what) {
+  recordOutput({.what = std::string(what), .image = got});
   if (got.format != expected.format || got.width != expected.width || got.height != expected.height) {
     fail(std::string(what) + ": got a " + std::to_string(got.width) + "x" + std::to_string(got.height) + " " +
          rhi::formatInfo(got.format).name + " image, expected " + std::to_string(expected.width) + "x" +
@@ -178,6 +181,7 @@ bool Context::compareExact(const rhi::ImageData& got, const rhi::ImageData& expe
 
 bool Context::compareImage(const rhi::ImageData& got, const Image& expected, const Tolerance& tol,
                            std::string_view what) {
+  recordOutput({.what = std::string(what), .image = got, .exact = false, .tolerance = tol, .channels = expected.channels});
   const Format f = got.format;
   const uint32_t n = rhi::formatInfo(f).channels;
   if (got.width != expected.width || got.height != expected.height || expected.channels > n) {

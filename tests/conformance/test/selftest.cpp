@@ -1,11 +1,13 @@
 // The suite's own maths, checked without a device: the host encodings that expected values are
-// built from, the ULP distance, bilinear filtering and the validation allow-list's format.
+// built from, the ULP distance, bilinear filtering, the validation allow-list's format and the
+// comparison of two backends' outputs (compareBackends).
 #include <gtest/gtest.h>
 
 #include <squall/conformance.h>
 
 #include <bit>
 #include <cmath>
+#include <filesystem>
 #include <set>
 
 #include "helpers.h"
@@ -103,6 +105,98 @@ TEST(conformance_selftest, CaseTable) {
   }
   EXPECT_EQ(findCase("clear_rgba8")->name, "clear_rgba8");
   EXPECT_EQ(findCase("no such case"), nullptr);
+}
+
+// compareBackends: exact outputs demand identical bits; compareImage outputs get the case's
+// threshold and budget; buffers count differing words; skips and unmatched outputs.
+Output imageOutput(std::string what, rhi::Format f, std::array<double, 4> fill, bool exact = true,
+                   Tolerance tol = {}) {
+  return {.what = std::move(what),
+          .image = makeImage(f, 4, 2, [&](uint32_t, uint32_t) { return fill; }),
+          .exact = exact,
+          .tolerance = tol};
+}
+
+TEST(conformance_selftest, AgreementExact) {
+  Result a, b;
+  a.outputs.push_back(imageOutput("img", rhi::Format::RGBA8Unorm, {0.2, 0.4, 0.6, 1}));
+  b.outputs = a.outputs;
+  AgreementResult r = compareBackends(a, b);
+  EXPECT_EQ(r.status, Status::Passed) << r.message;
+  EXPECT_EQ(r.summary(), "0 8-bit levels");
+  encodeTexel(rhi::Format::RGBA8Unorm, {0.2, 0.4 + 2 / 255.0, 0.6, 1}, b.outputs[0].image.bytes.data() + 4);
+  r = compareBackends(a, b);
+  ASSERT_EQ(r.status, Status::Failed);
+  ASSERT_EQ(r.outputs.size(), 1u);
+  EXPECT_EQ(r.outputs[0].differing, 1u);
+  EXPECT_NEAR(r.outputs[0].maxDifference, 2, 1e-9);
+  EXPECT_NE(r.message.find("(1, 0)"), std::string::npos) << r.message;
+  // +0 and -0: equal values, different bits: an exact check disagrees.
+  Result za, zb;
+  za.outputs.push_back(imageOutput("z", rhi::Format::R32F, {0, 0, 0, 0}));
+  zb.outputs.push_back(imageOutput("z", rhi::Format::R32F, {-0.0, 0, 0, 0}));
+  r = compareBackends(za, zb);
+  EXPECT_EQ(r.status, Status::Failed);
+  EXPECT_EQ(r.outputs[0].maxDifference, 0);
+  EXPECT_EQ(r.outputs[0].differing, 8u);
+}
+
+TEST(conformance_selftest, AgreementTolerance) {
+  const Tolerance one{.threshold = 1.0, .budget = 1};
+  Result a, b;
+  a.outputs.push_back(imageOutput("blend", rhi::Format::RGBA8Unorm, {0.2, 0.4, 0.6, 1}, false, one));
+  b.outputs.push_back(imageOutput("blend", rhi::Format::RGBA8Unorm, {0.2 + 1 / 255.0, 0.4, 0.6, 1}, false, one));
+  AgreementResult r = compareBackends(a, b);
+  EXPECT_EQ(r.status, Status::Passed) << r.message;  // 1 level everywhere: within the threshold
+  EXPECT_EQ(r.summary(), "1 8-bit levels");
+  encodeTexel(rhi::Format::RGBA8Unorm, {0.2 + 2 / 255.0, 0.4, 0.6, 1}, b.outputs[0].image.bytes.data());
+  r = compareBackends(a, b);
+  EXPECT_EQ(r.status, Status::Passed) << r.message;  // 2 levels at one pixel: within the budget
+  encodeTexel(rhi::Format::RGBA8Unorm, {0.2, 0.4, 0.6 - 3 / 255.0, 1}, b.outputs[0].image.bytes.data() + 12);
+  const auto dir = std::filesystem::temp_directory_path() / "squall-agreement-selftest";
+  std::filesystem::remove_all(dir);
+  r = compareBackends(a, b, {.referenceBackend = "ref", .otherBackend = "oth", .caseName = "c", .outputDir = dir});
+  ASSERT_EQ(r.status, Status::Failed);  // a second pixel beyond: over the budget of 1
+  EXPECT_EQ(r.outputs[0].differing, 2u);
+  EXPECT_NEAR(r.outputs[0].maxDifference, 3, 1e-9);
+  ASSERT_EQ(r.artifacts.size(), 3u) << r.message;  // both images and their difference
+  for (const auto& path : r.artifacts) {
+    EXPECT_TRUE(std::filesystem::exists(path)) << path;
+    EXPECT_NE(r.message.find(path), std::string::npos) << r.message;
+  }
+  EXPECT_EQ(std::filesystem::path(r.artifacts[0]).filename(), "blend.ref.png");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(conformance_selftest, AgreementBuffersAndSkips) {
+  const std::vector<uint32_t> words{1, 2, 3, 4};
+  Result a, b;
+  a.outputs.push_back({.what = "words", .bytes = std::vector<std::byte>(rhi::bytesOf(words).begin(), rhi::bytesOf(words).end())});
+  a.outputs.push_back({.what = "only here", .bytes = a.outputs[0].bytes});
+  b.outputs.push_back(a.outputs[0]);
+  b.outputs[0].bytes[8] = std::byte{9};
+  AgreementResult r = compareBackends(a, b, {.referenceBackend = "vulkan", .otherBackend = "opengl"});
+  ASSERT_EQ(r.status, Status::Failed);
+  ASSERT_EQ(r.outputs.size(), 1u);  // "only here" is not compared
+  EXPECT_EQ(r.outputs[0].differing, 1u);
+  EXPECT_EQ(r.summary(), "1 words differing");
+  EXPECT_NE(r.message.find("'only here' (vulkan only)"), std::string::npos) << r.message;
+  b.status = Status::Skipped;
+  b.message = "no compute";
+  r = compareBackends(a, b, {.referenceBackend = "vulkan", .otherBackend = "opengl"});
+  EXPECT_EQ(r.status, Status::Skipped);
+  EXPECT_EQ(r.message, "skipped on opengl: no compute");
+  EXPECT_EQ(r.summary(), "-");
+  EXPECT_EQ(compareBackends(Result{}, Result{}).status, Status::Skipped);
+}
+
+TEST(conformance_selftest, AgreementMatchesByName) {
+  Result a;
+  a.outputs.push_back(imageOutput("x", rhi::Format::R32F, {1, 0, 0, 0}));
+  a.outputs.push_back(imageOutput("x #2", rhi::Format::R32F, {2, 0, 0, 0}));
+  Result b = a;
+  std::swap(b.outputs[0], b.outputs[1]);  // matched by name, not by position
+  EXPECT_EQ(compareBackends(a, b).status, Status::Passed);
 }
 
 }  // namespace

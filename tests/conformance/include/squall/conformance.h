@@ -5,8 +5,14 @@
 //   auto device = squall::createDevice({.backend = "vulkan", .validation = true});
 //   for (const conformance::Case& c : conformance::cases()) {
 //     conformance::Result r = conformance::runCase(c, *device, conformance::defaultOutputDir());
-//     // r.status, r.maxError r.errorUnit, r.message, r.artifacts (failure images)
+//     // r.status, r.maxError r.errorUnit, r.message, r.artifacts (failure images), r.outputs
 //   }
+//
+// Two backends' results of one case compared with each other (the agreement tests, and the
+// "vs vulkan" column of `squall conformance`):
+//
+//   conformance::AgreementResult a = conformance::compareBackends(vulkanResult, openglResult,
+//       {.referenceBackend = "vulkan", .otherBackend = "opengl", .caseName = c.name});
 //
 // A case is one function written once for every backend. Its expected values come from the maths
 // of the case (never from a backend), and the tolerance it uses is written beside it with the
@@ -37,6 +43,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace squall::conformance {
@@ -44,46 +51,6 @@ namespace squall::conformance {
 enum class Status { Passed, Failed, Skipped };
 const char* toString(Status s);
 
-struct Result {
-  Status status = Status::Passed;
-  double maxError = 0;    // the largest error measured, in errorUnit
-  std::string errorUnit;  // "abs", "ulp", "8-bit levels", "px" ...; empty when nothing was measured
-  std::string message;    // why it failed or was skipped; notes
-  std::vector<std::string> artifacts;  // image files written (result, expected, difference)
-};
-
-class Context;
-
-struct Case {
-  std::string name;         // e.g. "clear_rgba8"; tests are named "<backend>.<name>"
-  std::string description;  // one line
-  Result (*run)(Context&);
-};
-
-// Every case, in a fixed order (an explicit table: no static registrars).
-const std::vector<Case>& cases();
-const Case* findCase(std::string_view name);
-
-// Runs one case on a device: any thrown squall::Error or std::exception becomes Failed with its
-// message; then the device's messages are drained and any not allow-listed fails the case.
-Result runCase(const Case& c, rhi::Device& device, const std::filesystem::path& outputDir);
-
-// $SQUALL_TEST_OUTPUT, or <cwd>/conformance-output.
-std::filesystem::path defaultOutputDir();
-
-// ---------------------------------------------------------------------------------------------
-// The validation allow-list (validation-allowlist.txt, embedded at build time).
-struct AllowedMessage {
-  std::string id;      // a message id, e.g. "VUID-vkCmdDraw-None-08600" or "UNASSIGNED-..."
-  std::string reason;  // why it is allowed
-};
-const std::vector<AllowedMessage>& validationAllowList();
-// Parses the list's text; throws Error naming the line for an entry without a reason.
-std::vector<AllowedMessage> parseAllowList(std::string_view text, std::string_view fileName);
-// Whether a message (one line, starting with its id) is allowed by the list.
-bool isAllowed(std::string_view message, std::span<const AllowedMessage> list);
-
-// ---------------------------------------------------------------------------------------------
 // Expected images: per texel, per channel, the value a shader would read back (linear for sRGB,
 // [-1, 1] for snorm, the integer for integer formats). Rows top first, like rhi::ImageData.
 struct Image {
@@ -112,6 +79,110 @@ struct Tolerance {
   size_t budget = 0;     // pixels allowed to fail
   Unit unit = Unit::Native;
 };
+
+// A device result that a check compared with its expectation (compareExact, compareImage,
+// expectBytes record one each), kept so that the results of two backends for the same case can be
+// compared with each other (compareBackends), with the tolerance the check applied.
+struct Output {
+  std::string what;               // the check's name; made unique within the case (" #2", ...)
+  rhi::ImageData image;           // an image result (format Undefined for a buffer)
+  std::vector<std::byte> bytes;   // a buffer result
+  bool exact = true;              // the check demanded identical bits (compareExact, expectBytes)
+  Tolerance tolerance;            // otherwise compareImage's threshold, budget and unit
+  uint32_t channels = 0;          // image channels the check compared (0: all of the format's)
+  bool isImage() const { return image.format != rhi::Format::Undefined; }
+};
+
+struct Result {
+  Status status = Status::Passed;
+  double maxError = 0;    // the largest error measured, in errorUnit
+  std::string errorUnit;  // "abs", "ulp", "8-bit levels", "px" ...; empty when nothing was measured
+  std::string message;    // why it failed or was skipped; notes
+  std::vector<std::string> artifacts;  // image files written (result, expected, difference)
+  std::vector<Output> outputs;         // the device results the checks compared, in check order
+};
+
+class Context;
+
+struct Case {
+  std::string name;         // e.g. "clear_rgba8"; tests are named "<backend>.<name>"
+  std::string description;  // one line
+  Result (*run)(Context&);
+};
+
+// Every case, in a fixed order (an explicit table: no static registrars).
+const std::vector<Case>& cases();
+const Case* findCase(std::string_view name);
+
+// Runs one case on a device: any thrown squall::Error or std::exception becomes Failed with its
+// message; then the device's messages are drained and any not allow-listed fails the case.
+Result runCase(const Case& c, rhi::Device& device, const std::filesystem::path& outputDir);
+
+// $SQUALL_TEST_OUTPUT, or <cwd>/conformance-output.
+std::filesystem::path defaultOutputDir();
+
+// ---------------------------------------------------------------------------------------------
+// Agreement between backends: the outputs of one case on two backends compared with each other
+// directly (not through the maths), e.g. OpenGL against Vulkan.
+//
+// Each output present in both results is compared under the tolerance its check applied:
+//  - exact checks (compareExact, expectBytes) demand identical bits from both backends;
+//  - compareImage outputs: the same threshold, unit and pixel budget, applied to the difference
+//    between the two backends. Not twice the threshold, although two backends each within t of
+//    the maths may differ by up to 2t: with 2t the agreement would follow from the two
+//    conformance results and could never fail on its own. With t, two backends that lean to
+//    opposite sides of the allowed error are reported; the tolerances are written for
+//    implementation freedom such as rounding to a neighbouring code, which moves a result by up
+//    to t from the exact value, and two results each correctly rounded either way are within t
+//    of each other too.
+// Differences are measured per channel in the unit of the check: for exact checks the format's
+// native unit (8-bit levels of the stored code for 8-bit unorm/sRGB/snorm, absolute for floats,
+// the integer difference for integer formats); for buffers, the 32-bit words that differ.
+// Outputs of one backend only are not compared; a case skipped on either backend, or with no
+// output in common, is Skipped.
+struct OutputAgreement {
+  std::string what;
+  bool agrees = true;
+  double maxDifference = 0;  // in unit
+  std::string unit;          // "8-bit levels", "abs", "ulp", "words differing" ...
+  size_t differing = 0;      // texels or pixels beyond the tolerance (exact: whose bits differ), or words
+  size_t total = 0;          // texels or words compared
+  std::string message;       // the tolerance and the first differences
+};
+
+struct AgreementResult {
+  Status status = Status::Skipped;
+  std::vector<OutputAgreement> outputs;  // those compared, in the reference's order
+  std::vector<std::pair<std::string, double>> maxDifference;  // per unit, in first-use order
+  std::string message;                   // why it failed or was skipped; outputs not compared
+  std::vector<std::string> artifacts;    // images written for disagreeing image outputs
+  // "0 8-bit levels", "1 8-bit levels, 0 abs", or "-" when nothing was compared.
+  std::string summary() const;
+};
+
+struct AgreementOptions {
+  std::string referenceBackend = "reference";
+  std::string otherBackend = "other";
+  std::string caseName = "case";
+  // Where to write, for each disagreeing image output, both images and their difference
+  // (<outputDir>/agreement/<other>-vs-<reference>/<case>/<what>.{<reference>,<other>,difference}.*);
+  // empty: write nothing.
+  std::filesystem::path outputDir;
+};
+
+AgreementResult compareBackends(const Result& reference, const Result& other, const AgreementOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
+// The validation allow-list (validation-allowlist.txt, embedded at build time).
+struct AllowedMessage {
+  std::string id;      // a message id, e.g. "VUID-vkCmdDraw-None-08600" or "UNASSIGNED-..."
+  std::string reason;  // why it is allowed
+};
+const std::vector<AllowedMessage>& validationAllowList();
+// Parses the list's text; throws Error naming the line for an entry without a reason.
+std::vector<AllowedMessage> parseAllowList(std::string_view text, std::string_view fileName);
+// Whether a message (one line, starting with its id) is allowed by the list.
+bool isAllowed(std::string_view message, std::span<const AllowedMessage> list);
 
 // What a case is given: the device, resources that die with the case, checks that record the
 // largest error, and image comparisons that write result/expected/difference images on failure.
@@ -168,10 +239,12 @@ class Context {
   bool failed() const { return failed_; }
   Result result() const;
 
+  // Keeps a device result for compareBackends (the checks above call it); returns the name it
+  // was kept under: what, or what + " #n" when the case already kept an output of that name.
+  std::string recordOutput(Output output);
+
  private:
   struct Owned;
-  std::filesystem::path artifactPath(std::string_view what, std::string_view kind,
-                                     std::string_view ext) const;
   void writeFailureImages(const rhi::ImageData& got, const Image& expected, const Image& diff,
                           double maxError, std::string_view what);
 
@@ -183,6 +256,7 @@ class Context {
   bool failed_ = false;
   std::vector<std::string> messages_;
   std::vector<std::string> artifacts_;
+  std::vector<Output> outputs_;
   std::vector<std::pair<std::string, double>> errors_;  // per unit, in first-use order
 };
 
