@@ -8,6 +8,7 @@ add_library(squall_backend_opengl STATIC
   src/gl_encoder.cpp
   src/gl_format.cpp
   src/gl_loader.cpp
+  src/gl_native.cpp
   src/gl_resources.cpp
   src/gl_shader.cpp
 )
@@ -19,7 +20,7 @@ target_link_libraries(squall_backend_opengl PUBLIC squall::rhi PRIVATE squall::p
 if(SQUALL_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  add_executable(squall_opengl_tests test/winding_test.cpp)
+  add_executable(squall_opengl_tests test/winding_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
   target_link_libraries(squall_opengl_tests PRIVATE squall::backends squall_conformance_shaders GTest::gtest_main)
   # Labels as a directory property: gtest_discover_tests' PROPERTIES loses list values.
   set_property(DIRECTORY PROPERTY LABELS unit opengl opengl33)

@@ -97,6 +97,17 @@ if(SQUALL_TESTS)
       TEST_LIST squall_conformance_${backend}_tests
       DISCOVERY_TIMEOUT 60)
     squall_label_discovered(squall_conformance_${backend}_tests "conformance;${backend}")
+    # The GL backends once more on the other headless context platform (OSMesa is the
+    # default; EGL is how GPU drivers and Mesa >= 25.1 run headless): "egl.<backend>.<case>".
+    if(backend MATCHES "^opengl")
+      gtest_discover_tests(squall_conformance_tests
+        TEST_FILTER "${backend}.*"
+        TEST_PREFIX "egl."
+        TEST_LIST squall_conformance_egl_${backend}_tests
+        PROPERTIES ENVIRONMENT SQUALL_GL_PLATFORM=egl
+        DISCOVERY_TIMEOUT 60)
+      squall_label_discovered(squall_conformance_egl_${backend}_tests "conformance;${backend};egl")
+    endif()
   endforeach()
   # Agreement: every case on each other backend against vulkan ("agreement.<backend>.<case>").
   if(vulkan IN_LIST SQUALL_CONFORMANCE_BACKENDS)
