@@ -7,6 +7,6 @@
 namespace squall::cli {
 
 int devices();
-int conformance(const std::string& backend, const std::string& only, bool validation);
+int conformance(const std::string& backend, const std::string& platform, const std::string& only, bool validation);
 
 }  // namespace squall::cli

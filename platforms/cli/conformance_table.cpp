@@ -26,7 +26,7 @@ std::string firstLine(std::string s, size_t max) {
 
 }  // namespace
 
-int conformance(const std::string& backend, const std::string& only, bool validation) {
+int conformance(const std::string& backend, const std::string& platform, const std::string& only, bool validation) {
   std::vector<std::string> backends = backend.empty() ? builtinBackends() : std::vector<std::string>{backend};
   // The reference first, so that its results are at hand for the other tables.
   const bool agreement = backends.size() > 1 && std::find(backends.begin(), backends.end(), kReference) != backends.end();
@@ -37,7 +37,10 @@ int conformance(const std::string& backend, const std::string& only, bool valida
   for (const auto& name : backends) {
     std::unique_ptr<rhi::Device> device;
     try {
-      device = createDevice({.backend = name, .validation = validation});
+      // --platform applies to the backends that have that choice (all of them with --backend).
+      const auto choices = backendPlatforms(name);
+      const bool applies = !backend.empty() || std::find(choices.begin(), choices.end(), platform) != choices.end();
+      device = createDevice({.backend = name, .platform = applies ? platform : "", .validation = validation});
     } catch (const std::exception& e) {
       if (!backend.empty()) throw;
       std::printf("%s: not available here: %s\n\n", name.c_str(), e.what());
@@ -45,7 +48,7 @@ int conformance(const std::string& backend, const std::string& only, bool valida
     }
     const bool isReference = agreement && name == kReference;
     const bool compare = agreement && !isReference && !referenceResults.empty();
-    std::printf("%s (%s)%s\n", name.c_str(), device->info().deviceName.c_str(),
+    std::printf("%s (%s, %s)%s\n", name.c_str(), device->info().deviceName.c_str(), device->info().api.c_str(),
                 device->info().validation ? ", validation on" : ", validation OFF");
     if (compare)
       std::printf("  %-32s %-8s %-22s %-34s %s\n", "case", "result", "max error", "vs vulkan", "note");

@@ -56,14 +56,19 @@ int devices() {
   const auto names = builtinBackends();
   int available = 0;
   for (const auto& name : names) {
-    std::printf("%s:\n", name.c_str());
-    try {
-      auto device = createDevice({.backend = name});
-      std::printf("  available:   yes\n");
-      print(*device);
-      ++available;
-    } catch (const std::exception& e) {
-      std::printf("  available:   no: %s\n", e.what());
+    // A backend with a choice of context platform is listed once per platform.
+    auto platforms = backendPlatforms(name);
+    if (platforms.empty()) platforms.push_back("");
+    for (const auto& platform : platforms) {
+      std::printf("%s%s:\n", name.c_str(), platform.empty() ? "" : (" (platform " + platform + ")").c_str());
+      try {
+        auto device = createDevice({.backend = name, .platform = platform});
+        std::printf("  available:   yes\n");
+        print(*device);
+        ++available;
+      } catch (const std::exception& e) {
+        std::printf("  available:   no: %s\n", e.what());
+      }
     }
   }
   if (names.empty()) std::printf("no backends built in\n");

@@ -20,3 +20,13 @@ if(SQUALL_VULKAN)
   squall_cli_test(conformance_table zero "vulkan: [0-9]+ passed, 0 failed"
                   ARGS conformance --backend vulkan --case clear_)
 endif()
+if(SQUALL_OPENGL)
+  squall_cli_test(devices_lists_gl_platforms zero "opengl \\(platform osmesa\\):\n  available:   yes.*opengl \\(platform egl\\):\n  available:   yes"
+                  ARGS devices)
+  squall_cli_test(conformance_on_egl zero "OpenGL 4.5 core \\(EGL [a-z]+\\)\\), validation on.*opengl: [0-9]+ passed, 0 failed"
+                  ARGS conformance --backend opengl --platform egl --case clear_)
+endif()
+if(SQUALL_VULKAN)
+  squall_cli_test(unknown_platform nonzero "backend 'vulkan' has no platform 'egl' \\(it has no choice of platform\\)"
+                  ARGS conformance --backend vulkan --platform egl)
+endif()

@@ -8,13 +8,13 @@
 
 namespace squall::platforms::gl {
 
-Platform platformFromEnv() {
-  const char* v = std::getenv("SQUALL_GL_PLATFORM");
-  if (!v || !*v) return Platform::OSMesa;
-  const std::string s = v;
-  if (s == "osmesa") return Platform::OSMesa;
+Platform choosePlatform(const std::string& requested) {
+  const char* env = std::getenv("SQUALL_GL_PLATFORM");
+  const std::string s = !requested.empty() ? requested : env ? env : "";
+  const char* where = !requested.empty() ? "platform" : "SQUALL_GL_PLATFORM";
+  if (s.empty() || s == "osmesa") return Platform::OSMesa;
   if (s == "egl") return Platform::EGL;
-  throw Error("SQUALL_GL_PLATFORM='" + s + "' is not a GL platform (osmesa or egl)");
+  throw Error(std::string(where) + " '" + s + "' is not a GL platform (osmesa or egl)");
 }
 
 const char* toString(Platform p) { return p == Platform::OSMesa ? "osmesa" : "egl"; }

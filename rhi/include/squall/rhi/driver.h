@@ -198,6 +198,8 @@ struct BackendEntry {
   const char* name;
   // Creates the driver or throws Error saying why it cannot exist here (no ICD, no context...).
   std::unique_ptr<Driver> (*create)(const DeviceDesc& desc);
+  // The DeviceDesc::platform values it accepts, comma-separated, default first ("": none).
+  const char* platforms = "";
 };
 
 }  // namespace squall::rhi::backend

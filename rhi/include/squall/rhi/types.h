@@ -373,6 +373,8 @@ struct DeviceInfo {
 
 struct DeviceDesc {
   std::string backend;       // empty: the first backend that can be created here
+  std::string platform;      // how its context comes to exist, for backends that have a choice
+                             // (opengl: "osmesa" or "egl"; empty: the backend's default)
   bool validation = false;   // API validation (Vulkan layer, GL debug context)
   bool debugNames = true;    // name API objects (VK_EXT_debug_utils, KHR_debug labels)
 };

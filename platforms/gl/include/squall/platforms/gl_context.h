@@ -15,8 +15,9 @@ namespace squall::platforms::gl {
 
 enum class Platform { OSMesa, EGL };
 
-// SQUALL_GL_PLATFORM=osmesa|egl (default osmesa). Throws Error on any other value.
-Platform platformFromEnv();
+// The requested platform ("osmesa" or "egl"); when empty, $SQUALL_GL_PLATFORM; when that is
+// unset too, OSMesa. Throws Error on any other value.
+Platform choosePlatform(const std::string& requested);
 const char* toString(Platform p);
 
 struct ContextDesc {
