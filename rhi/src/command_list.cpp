@@ -767,41 +767,39 @@ void checkTextureRegion(Recorder& rec, Slot<TextureRec>& t, BufferTextureCopy& r
              quoted(t.name) + " (" + std::to_string(layers) + " layers)");
 }
 
+// Both directions of a buffer<->texture copy: the region inside the texture, the bytes inside
+// the buffer, the offset aligned to the texel size and to 4 (what every API requires).
+void recordBufferTextureCopy(Recorder& rec, Buffer buffer, Texture texture, const BufferTextureCopy& region,
+                             bool toTexture) {
+  rec.outsideRenderPass(toTexture ? "copyBufferToTexture" : "copyTextureToBuffer");
+  auto& b = rec.buffer(buffer);
+  auto& t = rec.texture(texture);
+  BufferTextureCopy r = region;
+  checkTextureRegion(rec, t, r);
+  const uint32_t texel = formatInfo(t.value.desc.format).bytesPerTexel;
+  rec.checkRange(b, r.bufferOffset, uint64_t(r.width) * r.height * r.layerCount * texel,
+                 toTexture ? "copy source range" : "copy destination range");
+  if (r.bufferOffset % texel || r.bufferOffset % 4)
+    rec.fail("copy buffer offset " + std::to_string(r.bufferOffset) + " must be a multiple of the texel size (" +
+             std::to_string(texel) + ") and of 4");
+  const size_t at = rec.beginCommandAccesses();
+  rec.access(rec.ref(buffer), kStageTransfer, toTexture ? kAccessTransferRead : kAccessTransferWrite);
+  rec.access(rec.ref(texture), kStageTransfer, toTexture ? kAccessTransferWrite : kAccessTransferRead,
+             {r.mip, 1, r.layer, r.layerCount});
+  rec.endCommandAccesses(at);
+  rec.s.commands.push_back(cmd::CopyBufferTexture{buffer, texture, r, toTexture});
+}
+
 }  // namespace
 
 void CommandList::copyBufferToTexture(Buffer src, Texture dst, const BufferTextureCopy& region) {
   REC;
-  rec.outsideRenderPass("copyBufferToTexture");
-  auto& b = rec.buffer(src);
-  auto& t = rec.texture(dst);
-  BufferTextureCopy r = region;
-  checkTextureRegion(rec, t, r);
-  const uint64_t bytes = uint64_t(r.width) * r.height * r.layerCount * formatInfo(t.value.desc.format).bytesPerTexel;
-  rec.checkRange(b, r.bufferOffset, bytes, "copy source range");
-  if (r.bufferOffset % formatInfo(t.value.desc.format).bytesPerTexel % 4)
-    rec.fail("copy buffer offset must be a multiple of the texel size and of 4");
-  const size_t at = rec.beginCommandAccesses();
-  rec.access(rec.ref(src), kStageTransfer, kAccessTransferRead);
-  rec.access(rec.ref(dst), kStageTransfer, kAccessTransferWrite, {r.mip, 1, r.layer, r.layerCount});
-  rec.endCommandAccesses(at);
-  stream_->commands.push_back(cmd::CopyBufferTexture{src, dst, r, true});
+  recordBufferTextureCopy(rec, src, dst, region, true);
 }
 
 void CommandList::copyTextureToBuffer(Texture src, Buffer dst, const BufferTextureCopy& region) {
   REC;
-  rec.outsideRenderPass("copyTextureToBuffer");
-  auto& t = rec.texture(src);
-  auto& b = rec.buffer(dst);
-  BufferTextureCopy r = region;
-  checkTextureRegion(rec, t, r);
-  const uint64_t bytes = uint64_t(r.width) * r.height * r.layerCount * formatInfo(t.value.desc.format).bytesPerTexel;
-  rec.checkRange(b, r.bufferOffset, bytes, "copy destination range");
-  if (r.bufferOffset % 4) rec.fail("copy buffer offset must be a multiple of 4");
-  const size_t at = rec.beginCommandAccesses();
-  rec.access(rec.ref(src), kStageTransfer, kAccessTransferRead, {r.mip, 1, r.layer, r.layerCount});
-  rec.access(rec.ref(dst), kStageTransfer, kAccessTransferWrite);
-  rec.endCommandAccesses(at);
-  stream_->commands.push_back(cmd::CopyBufferTexture{dst, src, r, false});
+  recordBufferTextureCopy(rec, dst, src, region, false);
 }
 
 void CommandList::copyTexture(Texture src, Texture dst, const TextureCopy& region) {

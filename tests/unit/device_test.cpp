@@ -195,6 +195,8 @@ TEST_P(DeviceTest, OutOfRangeCopiesAndBindings) {
   Texture t = device_->createTexture({.width = 8, .height = 8, .usage = kTextureSampled, .name = "tiny"});
   expectError([&] { cmd.copyBufferToTexture(a, t, {.x = 4, .width = 8, .height = 1}); }, {"tiny", "outside"});
   expectError([&] { cmd.copyTextureToBuffer(t, b, {}); }, {"smaller", "out of range"});  // 256 bytes into 128
+  expectError([&] { cmd.copyBufferToTexture(a, t, {.bufferOffset = 6, .width = 1, .height = 1}); },
+              {"offset 6", "texel size (4)"});
   EXPECT_EQ(cmd.commandCount(), 0u);  // nothing half-recorded
   // The list is still usable after the errors.
   cmd.copyBuffer(a, 0, b, 0, 128);
