@@ -572,6 +572,9 @@ void CommandList::bindTexture(uint32_t set, uint32_t binding, Texture texture, S
   if (r.layerCount == ~0u) r.layerCount = layers - r.baseLayer;
   if ((d.type == TextureType::Cube || d.type == TextureType::Tex3D) && (r.baseLayer != 0 || r.layerCount != layers))
     rec.fail("a cube or 3D texture is sampled whole (all layers): texture " + quoted(t.name));
+  if ((r.baseLayer != 0 || r.layerCount != layers) && !device_->caps().textureLayerRanges)
+    rec.fail("sampling layers " + std::to_string(r.baseLayer) + "+" + std::to_string(r.layerCount) + " of texture " +
+             quoted(t.name) + " needs texture views, which this device lacks");
   Bound e;
   e.set = set;
   e.binding = binding;

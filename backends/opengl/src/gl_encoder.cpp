@@ -272,8 +272,20 @@ void GLEncoder::setBindings(std::span<const rb::ResolvedBinding> bindings) {
       case rhi::BindingType::SampledTexture: {
         GLTexture* t = tex(b.texture);
         gl_.ActiveTexture(GL_TEXTURE0 + slot->index);
-        gl_.BindTexture(t->target, t->id);
         gl_.BindSampler(slot->index, b.sampler ? static_cast<GLSampler*>(b.sampler)->id : 0);
+        if (t->desc.type == rhi::TextureType::Tex2DArray && (b.range.baseLayer != 0 || b.range.layerCount != t->layers())) {
+          // A sub-range of an array's layers (cube and 3D textures are sampled whole): a view,
+          // which the rhi allows only where the caps say so.
+          const std::array<uint32_t, 4> key{b.range.baseMip, b.range.mipCount, b.range.baseLayer, b.range.layerCount};
+          auto [it, added] = t->layerViews.try_emplace(key, 0);
+          if (added) {
+            gl_.GenTextures(1, &it->second);
+            gl_.TextureView(it->second, t->target, t->id, t->fmt.internal, key[0], key[1], key[2], key[3]);
+          }
+          gl_.BindTexture(t->target, it->second);
+          break;
+        }
+        gl_.BindTexture(t->target, t->id);
         // The mip range of the binding: the texture's base/max level (GL 3.3 has no views).
         const auto base = GLint(b.range.baseMip), max = GLint(b.range.baseMip + b.range.mipCount) - 1;
         if (base != t->baseLevel) gl_.TexParameteri(t->target, GL_TEXTURE_BASE_LEVEL, t->baseLevel = base);

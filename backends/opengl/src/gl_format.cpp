@@ -219,6 +219,7 @@ void fillCaps(Context& ctx, rhi::Capabilities& caps) {
   l.timestampPeriodNs = caps.timestamps ? 1.0 : 0.0;
 
   if (ctx.gl45) {
+    caps.textureLayerRanges = true;  // glTextureView (4.3) over the texture's immutable storage
     caps.compute = true;
     caps.drawIndirect = true;
     caps.multiDrawIndirect = true;

@@ -71,7 +71,8 @@ namespace rb = rhi::backend;
   X(ViewportIndexedf) X(DrawArraysIndirect) X(DrawElementsIndirect) X(MultiDrawArraysIndirect)      \
   X(MultiDrawElementsIndirect) X(DispatchCompute) X(DispatchComputeIndirect) X(MemoryBarrier)       \
   X(BindImageTexture) X(ClipControl) X(DrawArraysInstancedBaseInstance)                \
-  X(DrawElementsInstancedBaseVertexBaseInstance) X(GetInternalformativ) X(InvalidateFramebuffer)
+  X(DrawElementsInstancedBaseVertexBaseInstance) X(GetInternalformativ) X(InvalidateFramebuffer) \
+  X(TextureView)
 
 #define SQ_GL_DEBUG(X) X(DebugMessageCallback) X(DebugMessageControl) X(ObjectLabel) X(PushDebugGroup) X(PopDebugGroup)
 
@@ -158,6 +159,9 @@ struct GLTexture final : rb::TextureObject {
   GLFormat fmt;
   rhi::TextureDesc desc;
   GLint baseLevel = 0, maxLevel = 1000;  // current GL_TEXTURE_BASE/MAX_LEVEL
+  // Views over a sub-range of an array's layers (4.5 only), by {baseMip, mipCount, baseLayer,
+  // layerCount}; deleted with the texture.
+  std::map<std::array<uint32_t, 4>, GLuint> layerViews;
   uint32_t mipWidth(uint32_t mip) const { return std::max(1u, desc.width >> mip); }
   uint32_t mipHeight(uint32_t mip) const { return std::max(1u, desc.height >> mip); }
   uint32_t mipDepth(uint32_t mip) const {

@@ -23,6 +23,7 @@ GLBuffer::~GLBuffer() {
 
 GLTexture::~GLTexture() {
   ctx->current();
+  for (const auto& [range, view] : layerViews) ctx->gl.DeleteTextures(1, &view);
   ctx->gl.DeleteTextures(1, &id);
 }
 

@@ -179,7 +179,9 @@ Result sampleLodMipChain(Context& ctx) {
 // A 4x4, 3-layer array: block b of the 28x4 target samples layer coordinate
 // {0, 1, 2, 0.9, 2.2, 5, -1}[b] at texel centres; Vulkan selects layer clamp(RNE(l), 0, 2):
 // {0, 1, 2, 1, 2, 2, 0}. Nearest: exact.
-Result sampleArray(Context& ctx) {
+// The same 3-layer texture, sampled either whole or through the layer range [first, first+count):
+// the shader's layer coordinate is then relative to the range and clamped to it.
+Result sampleArrayLayers(Context& ctx, uint32_t first, uint32_t count) {
   ctx.requireFormat(Format::RGBA8Unorm, rhi::kFormatSampled, "a sampled texture");
   auto texel = [](uint32_t l, uint32_t i, uint32_t j) {
     return V{(l * 100 + i * 10) / 255.0, j * 50 / 255.0, (200 - l * 60.0) / 255, 1};
@@ -199,16 +201,28 @@ Result sampleArray(Context& ctx) {
   rhi::CommandList cmd = ctx.device().commands("sample_array");
   cmd.beginRenderPass({.name = "array", .colors = {{.texture = out}}});
   cmd.setPipeline(p);
-  cmd.bindTexture("layers", tex, s);
+  cmd.bindTexture("layers", tex, s, {.baseLayer = first, .layerCount = count});
   cmd.draw(3);
   cmd.endRenderPass();
   ctx.submitAndWait(std::move(cmd));
-  const uint32_t layerOf[7] = {0, 1, 2, 1, 2, 2, 0};
+  // The shader's coordinates kLayer = {0, 1, 2, 0.9, 2.2, 5, -1}, rounded to nearest, clamped
+  // to [0, count - 1], offset by the range's first layer.
+  const double kLayer[7] = {0, 1, 2, 0.9, 2.2, 5, -1};
+  auto layerOf = [&](uint32_t block) {
+    return first + uint32_t(std::clamp(std::nearbyint(kLayer[block]), 0.0, double(count - 1)));
+  };
   ctx.compareExact(ctx.device().readTexture(out), makeImage(Format::RGBA8Unorm, 28, 4, [&](uint32_t x, uint32_t y) {
-                     return texel(layerOf[x / 4], x % 4, y);
+                     return texel(layerOf(x / 4), x % 4, y);
                    }),
                    "array layers");
   return ctx.result();
+}
+
+Result sampleArray(Context& ctx) { return sampleArrayLayers(ctx, 0, 3); }
+
+Result sampleArrayLayerRange(Context& ctx) {
+  ctx.require(ctx.caps().textureLayerRanges, "sampling a sub-range of an array's layers (texture views)");
+  return sampleArrayLayers(ctx, 1, 2);
 }
 
 // A 4x4x4 volume: block k of the 16x4 target samples slice k at texel centres. Nearest: exact.
@@ -305,6 +319,7 @@ void registerSamplingCases(std::vector<Case>& out) {
   out.push_back({"sample_address_modes", "repeat, clamp-to-edge and mirrored repeat", sampleAddressModes});
   out.push_back({"sample_lod_mip_chain", "textureLod on a mip chain, nearest and linear mip filtering", sampleLodMipChain});
   out.push_back({"sample_array", "2D array layers, layer rounding and clamping", sampleArray});
+  out.push_back({"sample_array_layer_range", "2D array sampled through a range of its layers", sampleArrayLayerRange});
   out.push_back({"sample_3d", "a 3D texture's slices", sample3d});
   out.push_back({"half_resolution_upsample", "render at half resolution, sample at full (nearest and linear)",
                  halfResolutionUpsample});

@@ -357,6 +357,7 @@ struct Capabilities {
   bool vertexStores = false;            // storage writes from vertex/geometry shaders
   bool fragmentStores = false;          // storage writes from fragment shaders
   bool timestamps = false;
+  bool textureLayerRanges = false;      // sampling a sub-range of an array texture's layers
   std::array<uint32_t, kFormatCount> formats{};  // FormatCaps bits per Format
   Limits limits;
 
