@@ -338,6 +338,9 @@ struct Recorder {
     if (!caps.drawIndirect) fail("indirect draws are not supported by this device");
     if (drawCount > 1 && !caps.multiDrawIndirect) fail("multi-draw indirect is not supported by this device");
     drawState(indexed);
+    if (indexed && s.indexOffset != 0 && !caps.indirectIndexOffset)
+      fail("indexed indirect draw with the index buffer bound at offset " + std::to_string(s.indexOffset) +
+           ": this device takes indirect indices from offset 0 only");
     auto& b = buffer(args);
     needUsage(b, kBufferIndirect, "indirect arguments");
     const uint32_t argsSize = indexed ? sizeof(DrawIndexedIndirectArgs) : sizeof(DrawIndirectArgs);

@@ -260,6 +260,35 @@ TEST_P(DeviceTest, TimestampsArePerPassAndOrdered) {
   device_->destroy(b);
 }
 
+TEST_P(DeviceTest, IndexedIndirectFromAnIndexOffsetNeedsTheCapability) {
+  if (!device_->caps().drawIndirect) GTEST_SKIP() << GetParam() << " has no indirect draws";
+  if (device_->caps().indirectIndexOffset) GTEST_SKIP() << GetParam() << " supports it";
+  const VertexLayout layout{{{.stride = 20}},
+                            {{.location = 0, .format = VertexFormat::Float3, .offset = 0},
+                             {.location = 1, .format = VertexFormat::Uint2, .offset = 12}}};
+  Pipeline p = device_->createPipeline(GraphicsPipelineDesc{
+      .vertex = shader("interface.vert"), .fragment = shader("interface.frag"), .vertexLayout = layout,
+      .colorTargets = {{Format::RGBA8Unorm}, {Format::R32Uint}}, .name = "indexed"});
+  Texture color = device_->createTexture({.width = 4, .height = 4, .usage = kTextureRenderTarget, .name = "color"});
+  Texture id = device_->createTexture(
+      {.format = Format::R32Uint, .width = 4, .height = 4, .usage = kTextureRenderTarget, .name = "id"});
+  Buffer vb = device_->createBuffer({.size = 60, .usage = kBufferVertex, .name = "vb"});
+  Buffer ib = device_->createBuffer({.size = 64, .usage = kBufferIndex, .name = "ib"});
+  Buffer args = device_->createBuffer({.size = 20, .usage = kBufferIndirect, .name = "args"});
+  CommandList cmd = device_->commands("indexed indirect");
+  cmd.beginRenderPass({.name = "pass", .colors = {{.texture = color}, {.texture = id}}});
+  cmd.setPipeline(p);
+  cmd.setVertexBuffer(0, vb);
+  cmd.setIndexBuffer(ib, IndexType::Uint32, 16);
+  expectError([&] { cmd.drawIndexedIndirect(args); }, {"offset 16", "offset 0 only"});
+  cmd.setIndexBuffer(ib, IndexType::Uint32, 0);
+  cmd.drawIndexedIndirect(args);
+  cmd.endRenderPass();
+  device_->destroy(p);
+  for (Texture t : {color, id}) device_->destroy(t);
+  for (Buffer b : {vb, ib, args}) device_->destroy(b);
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, DeviceTest, ::testing::ValuesIn(builtinBackends()),
                          [](const auto& info) { return info.param; });
 

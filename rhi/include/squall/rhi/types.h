@@ -353,6 +353,7 @@ struct Capabilities {
   bool drawIndirect = false;
   bool multiDrawIndirect = false;       // drawCount > 1 in one indirect draw
   bool drawIndirectFirstInstance = false;
+  bool indirectIndexOffset = false;     // indexed indirect draws with a non-zero index buffer offset
   bool storageBuffers = false;          // in compute; vertex/fragment: see below
   bool vertexStores = false;            // storage writes from vertex/geometry shaders
   bool fragmentStores = false;          // storage writes from fragment shaders
