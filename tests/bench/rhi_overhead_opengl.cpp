@@ -32,6 +32,8 @@
 #include <squall/rhi/device.h>
 #include <squall/shaders.h>
 
+#include "rhi_side.h"
+
 #include <benchmark/benchmark.h>
 
 #define GL_GLEXT_PROTOTYPES 1  // only for decltype of the entry points below; nothing links them
@@ -43,67 +45,20 @@
 #include <stdexcept>
 #include <string>
 
-SQUALL_DECLARE_SHADER_LIBRARY(squall_bench_shaders)
 
 namespace {
 
 using namespace squall;
+using namespace squall::bench;
 
-constexpr uint32_t kSize = 64;
-constexpr uint32_t kCounters = 64;
 constexpr GLsizeiptr kPushRingSize = 1 << 20;  // as the backend's (gl_driver.cpp)
 // What the backend's barrier() issues for shader write -> shader read | write (gl_encoder.cpp).
 constexpr GLbitfield kShaderBarrier =
     GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT;
 
-std::span<const uint32_t> spirv(const char* name) {
-  return shaders::find(shaders::squall_bench_shaders(), name).spirv();
-}
 
 // ---------------------------------------------------------------------------------------------
 // The rhi side.
-struct RhiSide {
-  std::unique_ptr<rhi::Device> device;
-  rhi::Texture target;
-  rhi::Pipeline triangle;
-  rhi::Buffer counters;
-  rhi::Pipeline touch;
-
-  RhiSide() {
-    device = createDevice({.backend = "opengl", .validation = false});
-    target = device->createTexture({.format = rhi::Format::RGBA8Unorm, .width = kSize, .height = kSize,
-                                    .usage = rhi::kTextureRenderTarget, .name = "bench.target"});
-    rhi::Shader vs = device->createShader(spirv("tri.vert"), "tri.vert");
-    rhi::Shader fs = device->createShader(spirv("tri.frag"), "tri.frag");
-    triangle = device->createPipeline(rhi::GraphicsPipelineDesc{
-        .vertex = vs, .fragment = fs, .colorTargets = {{.format = rhi::Format::RGBA8Unorm}}, .name = "bench.tri"});
-    counters = device->createBuffer({.size = kCounters * 4, .usage = rhi::kBufferStorage, .name = "bench.counters"});
-    rhi::Shader cs = device->createShader(spirv("touch.comp"), "touch.comp");
-    touch = device->createPipeline(rhi::ComputePipelineDesc{.compute = cs, .name = "bench.touch"});
-  }
-
-  rhi::CommandList recordDraws(int64_t n, bool timestamps = false) {
-    rhi::CommandList cmd = device->commands("draws", {.timestamps = timestamps});
-    cmd.beginRenderPass({.name = "draws", .colors = {{.texture = target}}});
-    cmd.setPipeline(triangle);
-    for (int64_t i = 0; i < n; ++i) cmd.draw(3);
-    cmd.endRenderPass();
-    return cmd;
-  }
-
-  rhi::CommandList recordDispatches(int64_t n) {
-    rhi::CommandList cmd = device->commands("dispatches");
-    cmd.setPipeline(touch);
-    cmd.bindBuffer(0, 0, counters);
-    for (int64_t i = 0; i < n; ++i) {
-      const uint32_t index = uint32_t(i) % kCounters;
-      cmd.pushConstants(index);
-      cmd.dispatch(1);  // the rhi places a memory barrier before each dependent dispatch
-    }
-    return cmd;
-  }
-};
-
 // ---------------------------------------------------------------------------------------------
 // The raw side: its own GL objects in the rhi's context, its own entry-point table.
 #define SQ_BENCH_GL(X)                                                                                \
@@ -306,7 +261,7 @@ struct RawSide {
 };
 
 struct Sides {
-  RhiSide rhi;
+  RhiSide rhi{"opengl"};
   RawSide raw{*rhi.device};
 };
 Sides* g = nullptr;

@@ -19,6 +19,8 @@
 #include <squall/rhi/device.h>
 #include <squall/shaders.h>
 
+#include "rhi_side.h"
+
 #include <benchmark/benchmark.h>
 #include <vulkan/vulkan.h>
 
@@ -27,18 +29,13 @@
 #include <stdexcept>
 #include <string>
 
-SQUALL_DECLARE_SHADER_LIBRARY(squall_bench_shaders)
 
 namespace {
 
 using namespace squall;
+using namespace squall::bench;
 
-constexpr uint32_t kSize = 64;
-constexpr uint32_t kCounters = 64;
 
-std::span<const uint32_t> spirv(const char* name) {
-  return shaders::find(shaders::squall_bench_shaders(), name).spirv();
-}
 
 void vk(VkResult r, const char* what) {
   if (r != VK_SUCCESS) throw std::runtime_error(std::string(what) + " failed: " + std::to_string(r));
@@ -46,48 +43,6 @@ void vk(VkResult r, const char* what) {
 
 // ---------------------------------------------------------------------------------------------
 // The rhi side.
-struct RhiSide {
-  std::unique_ptr<rhi::Device> device;
-  rhi::Texture target;
-  rhi::Pipeline triangle;
-  rhi::Buffer counters;
-  rhi::Pipeline touch;
-
-  RhiSide() {
-    device = createDevice({.backend = "vulkan", .validation = false});
-    target = device->createTexture({.format = rhi::Format::RGBA8Unorm, .width = kSize, .height = kSize,
-                                    .usage = rhi::kTextureRenderTarget, .name = "bench.target"});
-    rhi::Shader vs = device->createShader(spirv("tri.vert"), "tri.vert");
-    rhi::Shader fs = device->createShader(spirv("tri.frag"), "tri.frag");
-    triangle = device->createPipeline(rhi::GraphicsPipelineDesc{
-        .vertex = vs, .fragment = fs, .colorTargets = {{.format = rhi::Format::RGBA8Unorm}}, .name = "bench.tri"});
-    counters = device->createBuffer({.size = kCounters * 4, .usage = rhi::kBufferStorage, .name = "bench.counters"});
-    rhi::Shader cs = device->createShader(spirv("touch.comp"), "touch.comp");
-    touch = device->createPipeline(rhi::ComputePipelineDesc{.compute = cs, .name = "bench.touch"});
-  }
-
-  rhi::CommandList recordDraws(int64_t n, bool timestamps = false) {
-    rhi::CommandList cmd = device->commands("draws", {.timestamps = timestamps});
-    cmd.beginRenderPass({.name = "draws", .colors = {{.texture = target}}});
-    cmd.setPipeline(triangle);
-    for (int64_t i = 0; i < n; ++i) cmd.draw(3);
-    cmd.endRenderPass();
-    return cmd;
-  }
-
-  rhi::CommandList recordDispatches(int64_t n) {
-    rhi::CommandList cmd = device->commands("dispatches");
-    cmd.setPipeline(touch);
-    cmd.bindBuffer(0, 0, counters);
-    for (int64_t i = 0; i < n; ++i) {
-      const uint32_t index = uint32_t(i) % kCounters;
-      cmd.pushConstants(index);
-      cmd.dispatch(1);  // the rhi places a compute->compute barrier before each dependent dispatch
-    }
-    return cmd;
-  }
-};
-
 // ---------------------------------------------------------------------------------------------
 // The raw side: its own objects on the rhi's device.
 struct RawSide {
@@ -429,7 +384,7 @@ struct RawSide {
 };
 
 struct Sides {
-  RhiSide rhi;
+  RhiSide rhi{"vulkan"};
   RawSide raw{*rhi.device};
 };
 Sides* g = nullptr;
