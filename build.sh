@@ -16,6 +16,7 @@ packages=(
   libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev
   glslang-dev glslang-tools spirv-tools spirv-cross libspirv-cross-c-shared-dev
   libopenimageio-dev libcli11-dev
+  libglm-dev libtomlplusplus-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 missing=()
