@@ -8,8 +8,8 @@ target_link_libraries(squall_shaders_runtime PUBLIC squall::rhi)
 add_executable(squall_embed_shaders tools/embed_shaders.cpp)
 target_link_libraries(squall_embed_shaders PRIVATE squall::rhi)
 
-# The technique passes' shaders. (None yet: the frame issue adds them.)
-file(GLOB SQUALL_PASS_SHADERS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+# The technique passes' shaders: every stage file in this folder.
+file(GLOB SQUALL_PASS_SHADERS CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
      ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CMAKE_CURRENT_SOURCE_DIR}/*.geom
      ${CMAKE_CURRENT_SOURCE_DIR}/*.frag ${CMAKE_CURRENT_SOURCE_DIR}/*.comp)
 if(SQUALL_PASS_SHADERS)

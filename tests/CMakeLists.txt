@@ -4,6 +4,7 @@
 add_subdirectory(conformance)
 if(SQUALL_TESTS)
   add_subdirectory(unit)
+  add_subdirectory(techniques)
   add_subdirectory(toolchain)
   add_subdirectory(cli)
 endif()
