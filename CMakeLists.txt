@@ -54,6 +54,7 @@ add_subdirectory(rhi)
 add_subdirectory(shaders)
 add_subdirectory(backends)
 add_subdirectory(techniques)
+add_subdirectory(tiers)
 add_subdirectory(platforms)
 
 # The backends compiled in: tests are instantiated and labelled per backend.
