@@ -3,10 +3,39 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace squall::cli {
 
 int devices();
 int conformance(const std::string& backend, const std::string& platform, const std::string& only, bool validation);
+
+struct RenderArgs {
+  std::string backend, platform;
+  std::string tier = "next-gen";
+  std::string scene;  // empty: the built-in town
+  double time = -1;   // -1: the scene's
+  std::string size = "1280x720";
+  std::string out = "out/frame.png";
+  int frames = 1;
+  std::vector<std::string> sets;
+  bool validation = false;
+};
+int render(const RenderArgs& args);
+
+int tiers();
+int tiersShow(const std::string& name, const std::string& backend, const std::string& platform,
+              const std::vector<std::string>& sets);
+
+struct BenchArgs {
+  std::vector<std::string> backends, tiers;  // empty: all built in
+  std::string scene;
+  double time = -1;
+  std::string size = "1280x720";
+  int frames = 10;
+  std::vector<std::string> sets;
+  std::string json;
+};
+int bench(const BenchArgs& args);
 
 }  // namespace squall::cli

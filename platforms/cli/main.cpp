@@ -1,4 +1,5 @@
-// squall — the command line: `squall devices`, `squall conformance`.
+// squall — the command line: `squall render`, `squall bench`, `squall tiers`, `squall devices`,
+// `squall conformance`.
 #include "commands.h"
 
 #include <squall/rhi/types.h>
@@ -21,10 +22,47 @@ int main(int argc, char** argv) {
   conf->add_option("--case", only, "Run only the cases whose name contains this string");
   conf->add_flag("--no-validation", noValidation, "Run without the API validation layer");
 
+  squall::cli::RenderArgs r;
+  auto* render = app.add_subcommand("render", "Render a scene (default: the built-in harbour town) to an image");
+  render->add_option("--backend", r.backend, "vulkan, opengl, cpu (default: the first that runs here)");
+  render->add_option("--platform", r.platform, "The context platform of backends that have a choice");
+  render->add_option("--tier", r.tier, "A built-in tier (squall tiers) or a tier file")->capture_default_str();
+  render->add_option("--scene", r.scene, "A scene file (.toml) or a glTF (.gltf, .glb)");
+  render->add_option("--time", r.time, "Hour of the day, 0-24 (default: the scene's)");
+  render->add_option("--size", r.size, "WIDTHxHEIGHT")->capture_default_str();
+  render->add_option("--out", r.out, "Output image: .png (tone mapped) or .exr (linear HDR)")->capture_default_str();
+  render->add_option("--frames", r.frames, "Frames to render before the image is taken")->capture_default_str();
+  render->add_option("--set", r.sets, "Override a tier value: pass.key=value (repeatable)");
+  render->add_flag("--validation", r.validation, "Run with the API validation layer and print its messages");
+
+  std::string tierName;
+  std::vector<std::string> tierSets;
+  auto* tiers = app.add_subcommand("tiers", "List the built-in tiers");
+  auto* show = tiers->add_subcommand("show", "Print every resolved value of a tier on a device, and where it came from");
+  show->add_option("name", tierName, "A built-in tier or a tier file")->required();
+  show->add_option("--backend", backend, "Resolve against this backend's capabilities (default: the first that runs here)");
+  show->add_option("--platform", platform, "The context platform of backends that have a choice");
+  show->add_option("--set", tierSets, "Override a value: pass.key=value (repeatable)");
+
+  squall::cli::BenchArgs b;
+  auto* bench = app.add_subcommand("bench", "Per-pass time and memory of the frame, per backend and tier");
+  bench->add_option("--backend", b.backends, "Backends to measure (repeatable; default: every one built in)");
+  bench->add_option("--tier", b.tiers, "Tiers to measure (repeatable; default: the built-in tiers)");
+  bench->add_option("--scene", b.scene, "A scene file or glTF (default: the built-in town)");
+  bench->add_option("--time", b.time, "Hour of the day, 0-24");
+  bench->add_option("--size", b.size, "WIDTHxHEIGHT")->capture_default_str();
+  bench->add_option("--frames", b.frames, "Frames measured (after one warm-up frame)")->capture_default_str();
+  bench->add_option("--set", b.sets, "Override a tier value: pass.key=value (repeatable)");
+  bench->add_option("--json", b.json, "Also write the results to this JSON file");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*devices) return squall::cli::devices();
     if (*conf) return squall::cli::conformance(backend, platform, only, !noValidation);
+    if (*render) return squall::cli::render(r);
+    if (*show) return squall::cli::tiersShow(tierName, backend, platform, tierSets);
+    if (*tiers) return squall::cli::tiers();
+    if (*bench) return squall::cli::bench(b);
   } catch (const std::exception& e) {
     std::cerr << "squall: error: " << e.what() << "\n";
     return 1;

@@ -53,8 +53,9 @@ SunSky sunSky(float hour, float latitudeDegrees, int dayOfYear) {
   // through twilight, a faint blue moonlit floor at night.
   const float day = std::clamp(up, 0.0f, 1.0f);
   const float twilight = glm::smoothstep(-12.0f, 2.0f, s.sunElevationDegrees) * (1.0f - glm::smoothstep(2.0f, 20.0f, s.sunElevationDegrees));
-  const glm::vec3 blue(0.30f, 0.48f, 0.85f), dusk(0.85f, 0.45f, 0.30f), night(0.010f, 0.014f, 0.030f);
-  const float dayStrength = 0.02f + 0.28f * std::pow(day, 0.6f);
+  const glm::vec3 blue(0.20f, 0.40f, 1.0f), dusk(0.95f, 0.45f, 0.25f), night(0.0015f, 0.0025f, 0.006f);
+  // Scaled so that on a clear day the sky gives about a fifth of the light on the ground.
+  const float dayStrength = 0.01f + 0.13f * std::pow(day, 0.6f);
   s.skyZenith = blue * dayStrength * glm::smoothstep(-6.0f, 4.0f, s.sunElevationDegrees) + night;
   s.skyHorizon = glm::mix(blue * 1.3f, dusk, twilight) * dayStrength * glm::smoothstep(-10.0f, 2.0f, s.sunElevationDegrees) + night;
   s.skyAmbient = 0.5f * (s.skyZenith + s.skyHorizon);

@@ -10,21 +10,7 @@
 #   ctest --test-dir build -L agreement --output-on-failure
 # Failure images go to $SQUALL_TEST_OUTPUT, or conformance-output/ in the test's working
 # directory (build/tests/conformance).
-find_package(OpenImageIO CONFIG REQUIRED)
-# Debian's OpenImageIO config names /usr/include/opencv4 (OpenCV is optional and usually not
-# installed), which CMake rejects: keep only the include folders that exist.
-foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
-  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
-  if(dirs)
-    set(existing)
-    foreach(dir IN LISTS dirs)
-      if(EXISTS "${dir}")
-        list(APPEND existing "${dir}")
-      endif()
-    endforeach()
-    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${existing}")
-  endif()
-endforeach()
+# OpenImageIO::OpenImageIO: cmake/SquallOpenImageIO.cmake (included by the top level).
 
 squall_add_shader_library(squall_conformance_shaders
   SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders

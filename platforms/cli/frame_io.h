@@ -1,0 +1,30 @@
+// What `squall render` and `squall bench` share: parsing a size, making a device and a scene,
+// and writing images without leaving a partial file behind.
+#pragma once
+
+#include <squall/rhi/device.h>
+#include <squall/techniques/frame.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace squall::cli {
+
+// "1280x720" -> {1280, 720}; throws naming the option.
+techniques::RenderSize parseSize(const std::string& text);
+
+// The scene: the built-in town when path is empty, else the file; a time given on the command
+// line (anything but -1, which means not given) replaces the scene's.
+techniques::Scene makeScene(const std::string& path, double time);
+
+std::unique_ptr<rhi::Device> makeDevice(const std::string& backend, const std::string& platform, bool validation);
+
+// Writes an RGBA8 sRGB image (PNG, JPEG, ...) or, for .exr, linear RGBA16F, through
+// OpenImageIO: to a temporary file beside the target, renamed over it only once complete.
+void writeImage(const std::filesystem::path& path, const rhi::ImageData& image);
+// Throws unless OpenImageIO can write this file's extension (checked before rendering).
+void checkImagePath(const std::filesystem::path& path);
+
+}  // namespace squall::cli

@@ -1,0 +1,102 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Deferred lighting: the sun (GGX specular, Lambert diffuse) through the cascaded shadow map,
+// the sky as ambient, the sky itself where nothing was drawn. Runs at full or half resolution:
+// at half, pixel p reads G-buffer texel 2p — the texel the half-resolution depth also holds, so
+// the depth-aware upsample compares like with like.
+#include "frame_common.glsl"
+
+layout(set = 1, binding = 0) uniform sampler2D gbufferAlbedo;
+layout(set = 1, binding = 1) uniform sampler2D gbufferNormal;
+layout(set = 1, binding = 2) uniform sampler2D gbufferDepth;
+layout(set = 1, binding = 3) uniform sampler2DArrayShadow shadowMap;
+
+layout(push_constant) uniform LightingConstants {
+  vec4 scale;  // x: full-resolution texels per output pixel (1 or 2)
+} pc;
+
+layout(location = 0) out vec4 outRadiance;
+
+float cascadeComponent(vec4 v, int i) { return i == 0 ? v.x : i == 1 ? v.y : i == 2 ? v.z : v.w; }
+mat4 cascadeMatrix(int i) {
+  return i == 0 ? frame.cascadeViewProj[0] : i == 1 ? frame.cascadeViewProj[1]
+       : i == 2 ? frame.cascadeViewProj[2] : frame.cascadeViewProj[3];
+}
+
+float sunVisibility(vec3 world, vec3 n, float viewDistance) {
+  if (frame.shadowParams.w < 0.5) return 1.0;
+  int count = int(frame.shadowParams.x);
+  int c = -1;
+  for (int i = count - 1; i >= 0; --i)
+    if (viewDistance <= cascadeComponent(frame.cascadeFar, i)) c = i;
+  if (c < 0) return 1.0;  // beyond the last cascade: unshadowed
+  float texel = cascadeComponent(frame.cascadeTexel, c);
+  // Normal offset against acne on surfaces at grazing sun angles.
+  float ndotl = clamp(dot(n, frame.sunDirection.xyz), 0.0, 1.0);
+  vec3 p = world + n * texel * (1.0 + 1.5 * (1.0 - ndotl));
+  vec4 s = cascadeMatrix(c) * vec4(p, 1.0);
+  vec3 uvz = vec3(s.xy * 0.5 + 0.5, s.z);
+  if (any(lessThan(uvz.xy, vec2(0.0))) || any(greaterThan(uvz.xy, vec2(1.0)))) return 1.0;
+  float layer = float(c);
+  int taps = int(frame.shadowParams.y);
+  if (frame.shadowParams.z < 0.5 || taps <= 1) return texture(shadowMap, vec4(uvz.xy, layer, uvz.z));
+  // PCF: a Vogel disc of `taps` bilinear compares, radius 1.5 texels; the same pattern for every
+  // pixel (no per-pixel rotation), so every backend gives the same result.
+  vec2 size = vec2(textureSize(shadowMap, 0).xy);
+  float sum = 0.0;
+  for (int i = 0; i < taps; ++i) {
+    float r = sqrt((float(i) + 0.5) / float(taps)) * 1.5;
+    float a = float(i) * 2.39996323;
+    vec2 o = vec2(cos(a), sin(a)) * r / size;
+    sum += texture(shadowMap, vec4(uvz.xy + o, layer, uvz.z));
+  }
+  return sum / float(taps);
+}
+
+void main() {
+  ivec2 texel = ivec2(gl_FragCoord.xy) * int(pc.scale.x);
+  vec2 uv = (vec2(texel) + 0.5) * frame.outputSize.zw;
+  float z = texelFetch(gbufferDepth, texel, 0).r;
+  if (z >= 1.0) {
+    vec3 dir = normalize(worldPosition(uv, 1.0) - frame.cameraPosition.xyz);
+    outRadiance = vec4(skyRadiance(dir), 1.0);
+    return;
+  }
+  vec4 a = texelFetch(gbufferAlbedo, texel, 0);
+  vec4 g = texelFetch(gbufferNormal, texel, 0);
+  vec3 albedo = a.rgb;
+  vec3 n = decodeNormal(g.xy);
+  float roughness = g.z, metallic = g.w;
+
+  vec3 world = worldPosition(uv, z);
+  vec3 toEye = frame.cameraPosition.xyz - world;
+  float viewDistance = dot(-toEye, frame.cameraForward.xyz);
+  vec3 v = normalize(toEye);
+  vec3 l = frame.sunDirection.xyz;
+  vec3 h = normalize(v + l);
+  float nl = max(dot(n, l), 0.0), nv = max(dot(n, v), 1e-4), nh = max(dot(n, h), 0.0), vh = max(dot(v, h), 0.0);
+
+  vec3 f0 = mix(vec3(0.04), albedo, metallic);
+  float alpha = roughness * roughness, a2 = alpha * alpha;
+  float d = a2 / (kPi * pow(nh * nh * (a2 - 1.0) + 1.0, 2.0));
+  // Height-correlated Smith visibility (Heitz 2014).
+  float vis = 0.5 / (nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2) + 1e-7);
+  vec3 f = f0 + (1.0 - f0) * pow(1.0 - vh, 5.0);
+  vec3 diffuse = (1.0 - f) * (1.0 - metallic) * albedo / kPi;
+  vec3 radiance = (diffuse + d * vis * f) * frame.sunIlluminance.rgb * nl * sunVisibility(world, n, viewDistance);
+
+  // Sky: diffuse from the dome (less on faces turned down, a little bounce from the ground),
+  // specular from the sky in the mirror direction, weighted by Karis' analytic environment BRDF.
+  float skyView = 0.5 + 0.5 * n.y;
+  vec3 ambient = frame.skyAmbient.rgb * kPi * (skyView + 0.2 * (1.0 - skyView) * albedo);
+  radiance += (1.0 - metallic) * albedo / kPi * ambient;
+  vec4 c0 = vec4(-1.0, -0.0275, -0.572, 0.022), c1 = vec4(1.0, 0.0425, 1.04, -0.04);
+  vec4 r = roughness * c0 + c1;
+  float a004 = min(r.x * r.x, exp2(-9.28 * nv)) * r.x + r.y;
+  vec2 ab = vec2(-1.04, 1.04) * a004 + r.zw;
+  vec3 refl = reflect(-v, n);
+  vec3 skyRefl = mix(frame.skyHorizon.rgb, frame.skyZenith.rgb, pow(clamp(refl.y, 0.0, 1.0), 0.5));
+  skyRefl = mix(skyRefl, frame.skyAmbient.rgb, roughness);
+  radiance += skyRefl * (f0 * ab.x + ab.y);
+  outRadiance = vec4(radiance, 1.0);
+}

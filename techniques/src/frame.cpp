@@ -1,0 +1,364 @@
+// The Renderer: uploads the scene, creates the pipelines, and each frame builds the pass graph
+// from the scene and the tier, compiles it against a pool of render targets kept across frames,
+// and records it.
+#include <squall/shaders.h>
+#include <squall/techniques/frame.h>
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/matrix.hpp>
+#include <optional>
+
+#include "passes/frame_context.h"
+
+SQUALL_DECLARE_SHADER_LIBRARY(squall_pass_shaders)
+
+namespace squall::techniques {
+
+using namespace passes;
+
+struct Renderer::Impl {
+  FrameContext ctx;
+  ResourcePool pool;
+  std::vector<rhi::Shader> shaders;
+  rhi::Texture output;
+  std::optional<FrameGraph> graph;
+  GraphTexture radiance;  // of the last frame
+  uint64_t sceneBytes = 0;
+
+  Impl(rhi::Device& device, RenderSize size) : ctx{.device = device, .size = size}, pool(device) {}
+};
+
+namespace {
+
+Settings readSettings(const ResolvedTier& tier) {
+  Settings s;
+  s.shadowSize = uint32_t(tier.getInt("shadow", "size"));
+  s.cascades = uint32_t(tier.getInt("shadow", "cascades"));
+  s.shadowDistance = float(tier.getFloat("shadow", "distance"));
+  s.pcf = tier.getEnum("shadow", "filter") == "pcf";
+  s.pcfTaps = uint32_t(tier.getInt("shadow", "pcf_taps"));
+  s.halfLighting = tier.getEnum("lighting", "resolution") == "half";
+  s.reinhard = tier.getEnum("tonemap", "operator") == "reinhard";
+  s.exposureBias = std::exp2(float(tier.getFloat("output", "exposure")));  // the tier gives stops
+  return s;
+}
+
+// Box-filtered mip chain of an RGBA8 image (in the encoded space: a small error for sRGB that
+// the texture's own filtering makes anyway).
+std::vector<std::vector<uint8_t>> mipChain(const SceneTexture& t) {
+  std::vector<std::vector<uint8_t>> mips{t.rgba8};
+  uint32_t w = t.width, h = t.height;
+  while (w > 1 || h > 1) {
+    const uint32_t nw = std::max(1u, w / 2), nh = std::max(1u, h / 2);
+    const auto& src = mips.back();
+    std::vector<uint8_t> dst(size_t(nw) * nh * 4);
+    for (uint32_t y = 0; y < nh; ++y)
+      for (uint32_t x = 0; x < nw; ++x)
+        for (uint32_t c = 0; c < 4; ++c) {
+          uint32_t sum = 0;
+          for (uint32_t j = 0; j < 2; ++j)
+            for (uint32_t i = 0; i < 2; ++i) {
+              const uint32_t sx = std::min(w - 1, 2 * x + i), sy = std::min(h - 1, 2 * y + j);
+              sum += src[(size_t(sy) * w + sx) * 4 + c];
+            }
+          dst[(size_t(y) * nw + x) * 4 + c] = uint8_t((sum + 2) / 4);
+        }
+    mips.push_back(std::move(dst));
+    w = nw;
+    h = nh;
+  }
+  return mips;
+}
+
+void checkSize(const rhi::Device& device, RenderSize size) {
+  const uint32_t limit = device.caps().limits.maxTexture2D;
+  if (size.width == 0 || size.height == 0)
+    throw Error("render size " + std::to_string(size.width) + "x" + std::to_string(size.height) + " has a zero side");
+  if (size.width > limit || size.height > limit)
+    throw Error("render size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                " is beyond the device's largest 2D texture (" + std::to_string(limit) + ")");
+}
+
+void uploadScene(Renderer::Impl& impl, const Scene& scene) {
+  FrameContext& ctx = impl.ctx;
+  rhi::Device& device = ctx.device;
+  for (const Mesh& m : scene.meshes) {
+    if (m.indices.empty()) {
+      ctx.meshes.push_back({});
+      continue;
+    }
+    GpuMesh g;
+    g.vertices = device.createBuffer({.size = m.vertices.size() * sizeof(Vertex),
+                                      .usage = rhi::kBufferVertex,
+                                      .name = "mesh " + m.name + " vertices"},
+                                     rhi::bytesOf(m.vertices));
+    g.indices = device.createBuffer({.size = m.indices.size() * sizeof(uint32_t),
+                                     .usage = rhi::kBufferIndex,
+                                     .name = "mesh " + m.name + " indices"},
+                                    rhi::bytesOf(m.indices));
+    g.indexCount = uint32_t(m.indices.size());
+    impl.sceneBytes += m.vertices.size() * sizeof(Vertex) + m.indices.size() * sizeof(uint32_t);
+    ctx.meshes.push_back(g);
+  }
+  for (const SceneTexture& t : scene.textures) {
+    const auto mips = mipChain(t);
+    const rhi::TextureDesc desc{.format = t.srgb ? rhi::Format::RGBA8Srgb : rhi::Format::RGBA8Unorm,
+                                .width = t.width,
+                                .height = t.height,
+                                .mips = uint32_t(mips.size()),
+                                .usage = rhi::kTextureSampled,
+                                .name = "texture " + t.name};
+    const rhi::Texture tex = device.createTexture(desc);
+    for (uint32_t m = 0; m < mips.size(); ++m) {
+      device.writeTexture(tex, std::as_bytes(std::span(mips[m])), {.mip = m});
+      impl.sceneBytes += mips[m].size();
+    }
+    ctx.textures.push_back(tex);
+  }
+  const uint32_t white = 0xffffffffu;
+  ctx.white = device.createTexture({.format = rhi::Format::RGBA8Unorm, .name = "white"});
+  device.writeTexture(ctx.white, rhi::bytesOf(white));
+  ctx.noShadow = device.createTexture({.type = rhi::TextureType::Tex2DArray,
+                                       .format = rhi::Format::D32F,
+                                       .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
+                                       .name = "no shadow"});
+  const float one = 1.0f;
+  device.writeTexture(ctx.noShadow, rhi::bytesOf(one));
+
+  auto texture = [&](int32_t index, const std::string& material) {
+    if (index < 0) return ctx.white;
+    if (size_t(index) >= ctx.textures.size())
+      throw Error("scene \"" + scene.name + "\": material \"" + material + "\" names texture " + std::to_string(index) +
+                  " of " + std::to_string(ctx.textures.size()));
+    return ctx.textures[index];
+  };
+  for (const Material& m : scene.materials) {
+    GpuMaterial g;
+    g.constants.baseColor = m.baseColor;
+    g.constants.material = glm::vec4(m.roughness, m.metallic, m.water ? 1.0f : 0.0f, 0);
+    g.baseColor = texture(m.baseColorTexture, m.name);
+    g.metallicRoughness = texture(m.metallicRoughnessTexture, m.name);
+    ctx.materials.push_back(g);
+  }
+  for (const Instance& inst : scene.instances) {
+    if (inst.mesh >= scene.meshes.size())
+      throw Error("scene \"" + scene.name + "\": an instance names mesh " + std::to_string(inst.mesh) + " of " +
+                  std::to_string(scene.meshes.size()));
+    const Mesh& m = scene.meshes[inst.mesh];
+    if (m.indices.empty()) continue;
+    if (m.material >= ctx.materials.size())
+      throw Error("scene \"" + scene.name + "\": mesh \"" + m.name + "\" names material " + std::to_string(m.material) +
+                  " of " + std::to_string(ctx.materials.size()));
+    GpuDraw d{.mesh = inst.mesh,
+              .material = m.material,
+              .transform = inst.transform,
+              .worldMin = glm::vec3(INFINITY),
+              .worldMax = glm::vec3(-INFINITY)};
+    for (int c = 0; c < 8; ++c) {
+      const glm::vec3 corner((c & 1) ? m.boundsMax.x : m.boundsMin.x, (c & 2) ? m.boundsMax.y : m.boundsMin.y,
+                             (c & 4) ? m.boundsMax.z : m.boundsMin.z);
+      const glm::vec3 w = glm::vec3(inst.transform * glm::vec4(corner, 1));
+      d.worldMin = glm::min(d.worldMin, w);
+      d.worldMax = glm::max(d.worldMax, w);
+    }
+    ctx.draws.push_back(d);
+  }
+}
+
+void createPipelines(Renderer::Impl& impl) {
+  FrameContext& ctx = impl.ctx;
+  rhi::Device& device = ctx.device;
+  auto shader = [&](const char* name) {
+    const auto& e = shaders::find(shaders::squall_pass_shaders(), name);
+    impl.shaders.push_back(device.createShader(e.spirv(), name));
+    return impl.shaders.back();
+  };
+  const rhi::VertexLayout meshLayout{
+      .buffers = {{.stride = sizeof(Vertex)}},
+      .attributes = {{.location = 0, .format = rhi::VertexFormat::Float3, .offset = offsetof(Vertex, position)},
+                     {.location = 1, .format = rhi::VertexFormat::Float3, .offset = offsetof(Vertex, normal)},
+                     {.location = 2, .format = rhi::VertexFormat::Float2, .offset = offsetof(Vertex, uv)}}};
+  const rhi::Shader fullscreen = shader("fullscreen.vert");
+  ctx.gbuffer = device.createPipeline(rhi::GraphicsPipelineDesc{
+      .vertex = shader("mesh.vert"),
+      .fragment = shader("gbuffer.frag"),
+      .vertexLayout = meshLayout,
+      .cull = rhi::CullMode::Back,
+      .colorTargets = {{.format = rhi::Format::RGBA8Srgb}, {.format = rhi::Format::RGBA16F}},
+      .depth = {.format = rhi::Format::D32F, .test = true, .write = true, .compare = rhi::CompareOp::Less},
+      .name = "gbuffer"});
+  // Shadows: both faces (thin geometry such as fronds and awnings casts from either side), a
+  // slope-scaled bias; the lighting pass adds a normal offset.
+  ctx.shadow = device.createPipeline(
+      rhi::GraphicsPipelineDesc{.vertex = shader("shadow.vert"),
+                                .vertexLayout = {.buffers = {{.stride = sizeof(Vertex)}},
+                                                 .attributes = {{.location = 0, .format = rhi::VertexFormat::Float3}}},
+                                .depth = {.format = rhi::Format::D32F,
+                                          .test = true,
+                                          .write = true,
+                                          .compare = rhi::CompareOp::Less,
+                                          .biasSlope = 1.5f},
+                                .name = "shadow"});
+  auto screen = [&](const char* frag, rhi::Format format, const char* name) {
+    return device.createPipeline(rhi::GraphicsPipelineDesc{
+        .vertex = fullscreen, .fragment = shader(frag), .colorTargets = {{.format = format}}, .name = name});
+  };
+  ctx.depthDownsample = screen("depth_downsample.frag", rhi::Format::R32F, "depth_downsample");
+  ctx.lighting = screen("lighting.frag", rhi::Format::RGBA16F, "lighting");
+  ctx.upsample = screen("upsample.frag", rhi::Format::RGBA16F, "upsample");
+  ctx.tonemap = screen("tonemap.frag", rhi::Format::RGBA8Srgb, "tonemap");
+
+  ctx.materialSampler = device.createSampler({.minFilter = rhi::Filter::Linear,
+                                              .magFilter = rhi::Filter::Linear,
+                                              .mipFilter = rhi::Filter::Linear,
+                                              .name = "material"});
+  ctx.pointClamp = device.createSampler({.addressU = rhi::AddressMode::ClampToEdge,
+                                         .addressV = rhi::AddressMode::ClampToEdge,
+                                         .addressW = rhi::AddressMode::ClampToEdge,
+                                         .name = "point clamp"});
+  ctx.shadowCompare = device.createSampler({.minFilter = rhi::Filter::Linear,
+                                            .magFilter = rhi::Filter::Linear,
+                                            .addressU = rhi::AddressMode::ClampToEdge,
+                                            .addressV = rhi::AddressMode::ClampToEdge,
+                                            .addressW = rhi::AddressMode::ClampToEdge,
+                                            .compare = true,
+                                            .compareOp = rhi::CompareOp::LessEqual,
+                                            .name = "shadow compare"});
+}
+
+}  // namespace
+
+Renderer::Renderer(rhi::Device& device, const Scene& scene, ResolvedTier tier, RenderSize size, RenderOptions options)
+    : device_(device),
+      tier_(std::move(tier)),
+      size_(size),
+      options_(options),
+      sky_(sunSky(scene.timeOfDay, scene.latitudeDegrees, scene.dayOfYear)) {
+  checkSize(device, size);
+  impl_ = std::make_unique<Impl>(device, size);
+  FrameContext& ctx = impl_->ctx;
+  ctx.settings = readSettings(tier_);
+  if (ctx.settings.shadowSize > device.caps().limits.maxTexture2D)
+    throw Error("shadow.size " + std::to_string(ctx.settings.shadowSize) +
+                " is beyond the device's largest 2D texture (" + std::to_string(device.caps().limits.maxTexture2D) +
+                ")");
+  uploadScene(*impl_, scene);
+  createPipelines(*impl_);
+  impl_->output = device.createTexture({.format = rhi::Format::RGBA8Srgb,
+                                        .width = size.width,
+                                        .height = size.height,
+                                        .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
+                                        .name = "output"});
+
+  // The camera and the sun do not change between frames of one Renderer (yet: temporal passes
+  // and moving cameras come with later issues), so the uniforms are made once.
+  const Camera& cam = scene.camera;
+  if (!(cam.nearPlane > 0 && cam.farPlane > cam.nearPlane))
+    throw Error("scene \"" + scene.name + "\": camera near " + std::to_string(cam.nearPlane) + " and far " +
+                std::to_string(cam.farPlane) + " do not make a depth range");
+  const float aspect = float(size.width) / float(size.height);
+  const float fovY = glm::radians(cam.fovYDegrees);
+  const glm::mat4 view = glm::lookAt(cam.position, cam.target, glm::vec3(0, 1, 0));
+  glm::mat4 proj = glm::perspectiveRH_ZO(fovY, aspect, cam.nearPlane, cam.farPlane);
+  proj[1][1] = -proj[1][1];  // NDC y = -1 is the top row (the rhi's convention)
+  FrameUniforms& u = ctx.uniforms;
+  u.viewProj = proj * view;
+  u.invViewProj = glm::inverse(u.viewProj);
+  u.cameraPosition = glm::vec4(cam.position, 1);
+  u.cameraForward = glm::vec4(glm::normalize(cam.target - cam.position), 0);
+  u.sunDirection = glm::vec4(sky_.sunDirection, 0);
+  u.sunIlluminance = glm::vec4(sky_.sunIlluminance, 0);
+  u.skyAmbient = glm::vec4(sky_.skyAmbient, 0);
+  u.skyZenith = glm::vec4(sky_.skyZenith, 0);
+  u.skyHorizon = glm::vec4(sky_.skyHorizon, 0);
+  u.depthParams = glm::vec4(cam.nearPlane, cam.farPlane, 0, 0);
+  u.outputSize = glm::vec4(size.width, size.height, 1.0f / size.width, 1.0f / size.height);
+  ctx.sunUp = sky_.sunLuminance > 0;
+  const Settings& s = ctx.settings;
+  u.shadowParams = glm::vec4(s.cascades, s.pcfTaps, s.pcf ? 1 : 0, ctx.sunUp ? 1 : 0);
+  if (ctx.sunUp) fitCascades(ctx, view, fovY, aspect, cam.nearPlane, scene.boundsMin, scene.boundsMax);
+  // Exposure: a grey card lying in this hour's light maps to mid-grey (times the tier's bias);
+  // the floor keeps night dark rather than lifting it to day.
+  const float horizontalIlluminance =
+      sky_.sunLuminance * std::max(sky_.sunDirection.y, 0.0f) + 3.14159265f * sky_.skyLuminance;
+  u.toneParams = glm::vec4(s.exposureBias * 3.14159265f / std::max(horizontalIlluminance, 0.15f), s.reinhard ? 1 : 0,
+                           scene.weather.wetness, 0);
+}
+
+Renderer::~Renderer() {
+  if (!impl_) return;
+  rhi::Device& d = device_;
+  impl_->graph.reset();
+  FrameContext& c = impl_->ctx;
+  for (auto& m : c.meshes) {
+    if (m.vertices) d.destroy(m.vertices);
+    if (m.indices) d.destroy(m.indices);
+  }
+  for (auto t : c.textures) d.destroy(t);
+  d.destroy(c.white);
+  d.destroy(c.noShadow);
+  for (auto p : {c.gbuffer, c.shadow, c.depthDownsample, c.lighting, c.upsample, c.tonemap}) d.destroy(p);
+  for (auto s : impl_->shaders) d.destroy(s);
+  for (auto s : {c.materialSampler, c.pointClamp, c.shadowCompare}) d.destroy(s);
+  d.destroy(impl_->output);
+}
+
+void Renderer::render(bool timestamps) {
+  Impl& impl = *impl_;
+  FrameContext& ctx = impl.ctx;
+  impl.graph.emplace();
+  FrameGraph& graph = *impl.graph;
+  const GraphTexture output = graph.importTexture("output", impl.output, device_.desc(impl.output));
+  graph.output(output);
+
+  const GraphTexture shadowMap = ctx.sunUp ? addShadowPass(graph, ctx) : GraphTexture{};
+  const GBuffer g = addGBufferPass(graph, ctx);
+  GraphTexture radiance;
+  if (ctx.settings.halfLighting) {
+    const GraphTexture halfDepth = addDepthDownsamplePass(graph, ctx, g.depth);
+    const GraphTexture halfRadiance = addLightingPass(graph, ctx, g, shadowMap, true);
+    radiance = addUpsamplePass(graph, ctx, "lighting_upsample", halfRadiance, halfDepth, g.depth);
+  } else {
+    radiance = addLightingPass(graph, ctx, g, shadowMap, false);
+  }
+  addTonemapPass(graph, ctx, radiance, output);
+  if (options_.keepRadiance) graph.output(radiance);
+  impl.radiance = radiance;
+
+  graph.compile(impl.pool);
+  rhi::CommandList cmd = device_.commands("frame", {.timestamps = timestamps});
+  graph.execute(cmd);
+  const rhi::SubmitId id = device_.submit(std::move(cmd));
+  device_.wait(id);
+
+  timings_.clear();
+  if (timestamps) {
+    // Render passes are named "pass" or "pass/part": sum the parts per graph pass.
+    for (const rhi::PassTiming& t : device_.timings(id)) {
+      const std::string pass = t.name.substr(0, t.name.find('/'));
+      auto it = std::find_if(timings_.begin(), timings_.end(), [&](const PassTime& p) { return p.pass == pass; });
+      if (it == timings_.end()) it = timings_.insert(timings_.end(), {pass, 0});
+      it->ns += double(t.endNs - t.beginNs);
+    }
+  }
+}
+
+rhi::ImageData Renderer::readOutput() { return device_.readTexture(impl_->output); }
+
+rhi::ImageData Renderer::readRadiance() {
+  if (!options_.keepRadiance) throw Error("readRadiance: the renderer was made without RenderOptions::keepRadiance");
+  if (!impl_->graph) throw Error("readRadiance: no frame has been rendered");
+  return device_.readTexture(impl_->graph->physical(impl_->radiance));
+}
+
+const FrameGraph& Renderer::graph() const {
+  if (!impl_->graph) throw Error("Renderer::graph: no frame has been rendered");
+  return *impl_->graph;
+}
+
+uint64_t Renderer::sceneBytes() const { return impl_->sceneBytes; }
+
+}  // namespace squall::techniques

@@ -1,0 +1,13 @@
+# Frame-level tests: the default scene rendered through the pass graph at every tier on every
+# backend built in (labels "frame" and the backend's name), each pair of backends compared with
+# a stated tolerance, and the pass graph's scheduling and allocation on a real device.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_executable(squall_frame_tests frame_test.cpp frame_graph_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
+target_link_libraries(squall_frame_tests PRIVATE squall::techniques squall::backends squall_conformance
+                      OpenImageIO::OpenImageIO GTest::gtest_main)
+set_property(DIRECTORY PROPERTY LABELS frame)
+foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
+  gtest_discover_tests(squall_frame_tests TEST_PREFIX "frame." TEST_FILTER "*/${backend}_*"
+                       PROPERTIES LABELS ${backend} DISCOVERY_TIMEOUT 60)
+endforeach()

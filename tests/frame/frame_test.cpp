@@ -1,0 +1,191 @@
+// The default scene through the whole frame, per backend and tier.
+//
+// Each frame is checked against what the maths of the scene says it must contain (sky above,
+// lit ground below, finite radiance, the passes the tier asks for), and each backend's image
+// against Vulkan's. The agreement tolerance is per pixel with a budget, not a perceptual metric
+// (FLIP is not packaged for Debian and a perceptual threshold would hide exactly the kind of
+// one-pass mistake this test is for): a pixel fails if any channel differs by more than
+// kLevels 8-bit levels; at most kBudget of the pixels may fail. Both figures are generous on
+// purpose for GPUs (edge coverage and transcendental precision differ between drivers) and the
+// measured figures on llvmpipe/lavapipe are printed by each test for the README.
+#include <squall/backends.h>
+#include <squall/conformance.h>
+#include <squall/techniques/frame.h>
+
+#include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <map>
+
+namespace squall::techniques {
+namespace {
+
+constexpr RenderSize kSize{320, 180};
+constexpr int kLevels = 16;
+constexpr double kBudget = 0.01;
+
+struct Param {
+  std::string backend, tier;
+};
+
+std::vector<Param> params() {
+  std::vector<Param> out;
+  for (const auto& b : builtinBackends())
+    for (const auto& t : builtinTiers()) out.push_back({b, t});
+  return out;
+}
+
+std::string paramName(const ::testing::TestParamInfo<Param>& info) {
+  std::string t = info.param.tier;
+  for (char& c : t)
+    if (c == '-') c = '_';
+  return info.param.backend + "_" + t;
+}
+
+const Scene& town() {
+  static const Scene scene = defaultScene();
+  return scene;
+}
+
+std::unique_ptr<rhi::Device> device(const std::string& backend) {
+  auto d = createDevice({.backend = backend, .validation = true});
+  const char* require = std::getenv("SQUALL_REQUIRE_VALIDATION");
+  if (require && std::string(require) == "1" && !d->info().validation)
+    ADD_FAILURE() << "SQUALL_REQUIRE_VALIDATION=1 but validation is not active on " << backend;
+  return d;
+}
+
+void expectNoMessages(rhi::Device& d) {
+  d.waitIdle();
+  for (const auto& m : d.takeMessages())
+    if (!conformance::isAllowed(m, conformance::validationAllowList())) ADD_FAILURE() << "validation: " << m;
+}
+
+struct Frame {
+  rhi::ImageData ldr, hdr;
+  std::vector<std::string> scheduled;
+};
+
+Frame renderTown(rhi::Device& d, const std::string& tier, const Scene& scene = town(), RenderSize size = kSize) {
+  Renderer r(d, scene, resolveTier(frameSchema(), tier, {}, d.caps()), size, {.keepRadiance = true});
+  r.render();
+  Frame f{r.readOutput(), r.readRadiance(), {}};
+  for (const auto& p : r.graph().report())
+    if (p.scheduled) f.scheduled.push_back(p.name);
+  return f;
+}
+
+float halfToFloat(uint16_t h) {
+  const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 31, mant = h & 1023;
+  float v = exp == 0 ? std::ldexp(float(mant), -24) : exp == 31 ? (mant ? NAN : INFINITY) : std::ldexp(float(mant | 1024), int(exp) - 25);
+  return sign ? -v : v;
+}
+
+std::filesystem::path outputDir() {
+  const auto dir = conformance::defaultOutputDir() / "frame";
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+void writePng(const std::filesystem::path& path, const rhi::ImageData& img) {
+  auto out = OIIO::ImageOutput::create(path.string());
+  ASSERT_TRUE(out) << path;
+  OIIO::ImageSpec spec(int(img.width), int(img.height), 4, OIIO::TypeDesc::UINT8);
+  ASSERT_TRUE(out->open(path.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, img.bytes.data()) && out->close())
+      << out->geterror();
+}
+
+class FrameTest : public ::testing::TestWithParam<Param> {};
+
+// What the scene's maths says: the camera looks along a street at 10:00 under a clear sky, so
+// the top rows are sky (blue over red, brighter than the street), the bottom rows are lit street,
+// every radiance is finite and non-negative, and the tier's passes are the ones scheduled.
+TEST_P(FrameTest, DefaultSceneRenders) {
+  auto d = device(GetParam().backend);
+  const Frame f = renderTown(*d, GetParam().tier);
+  expectNoMessages(*d);
+  writePng(outputDir() / (GetParam().backend + "-" + GetParam().tier + ".png"), f.ldr);
+
+  ASSERT_EQ(f.hdr.format, rhi::Format::RGBA16F);
+  size_t bad = 0;
+  for (size_t i = 0; i < f.hdr.bytes.size() / 2; ++i) {
+    uint16_t h;
+    std::memcpy(&h, f.hdr.bytes.data() + 2 * i, 2);
+    const float v = halfToFloat(h);
+    if (!std::isfinite(v) || v < 0) ++bad;
+  }
+  EXPECT_EQ(bad, 0u) << "radiance values that are NaN, infinite or negative";
+
+  auto rowMean = [&](uint32_t y0, uint32_t y1, int c) {
+    double s = 0;
+    for (uint32_t y = y0; y < y1; ++y)
+      for (uint32_t x = 0; x < f.ldr.width; ++x) s += double(uint8_t(f.ldr.texel(x, y)[c]));
+    return s / double((y1 - y0) * f.ldr.width);
+  };
+  const uint32_t h = f.ldr.height;
+  const double skyR = rowMean(0, h / 10, 0), skyB = rowMean(0, h / 10, 2), groundG = rowMean(h * 9 / 10, h, 1);
+  EXPECT_GT(skyB, skyR) << "the top tenth should be blue sky";
+  EXPECT_GT(groundG, 20.0) << "the street should be lit";
+  EXPECT_LT(groundG, 250.0) << "the street should not be burnt out";
+  // Not a flat image: the standard deviation of luminance says there is structure.
+  double sum = 0, sum2 = 0;
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < f.ldr.width; ++x) {
+      const double l = uint8_t(f.ldr.texel(x, y)[1]);
+      sum += l;
+      sum2 += l * l;
+    }
+  const double n = double(h) * f.ldr.width, sd = std::sqrt(sum2 / n - (sum / n) * (sum / n));
+  EXPECT_GT(sd, 20.0);
+
+  const auto tier = resolveTier(frameSchema(), GetParam().tier, {}, d->caps());
+  const bool half = tier.getEnum("lighting", "resolution") == "half";
+  std::vector<std::string> expected{"shadow", "gbuffer"};
+  if (half) expected.insert(expected.end(), {"depth_downsample", "lighting", "lighting_upsample"});
+  else expected.push_back("lighting");
+  expected.push_back("tonemap");
+  EXPECT_EQ(f.scheduled, expected);
+}
+
+// Every backend against Vulkan, at the same tier: per-pixel threshold plus a budget.
+TEST_P(FrameTest, AgreesWithVulkan) {
+  if (GetParam().backend == "vulkan") GTEST_SKIP() << "the reference itself";
+  auto ref = device("vulkan");
+  auto other = device(GetParam().backend);
+  const Frame a = renderTown(*ref, GetParam().tier), b = renderTown(*other, GetParam().tier);
+  expectNoMessages(*ref);
+  expectNoMessages(*other);
+  ASSERT_EQ(a.ldr.bytes.size(), b.ldr.bytes.size());
+  size_t failing = 0;
+  int maxDiff = 0;
+  rhi::ImageData diff = a.ldr;
+  for (size_t p = 0; p < a.ldr.bytes.size() / 4; ++p) {
+    int m = 0;
+    for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int(uint8_t(a.ldr.bytes[4 * p + c])) - int(uint8_t(b.ldr.bytes[4 * p + c]))));
+    maxDiff = std::max(maxDiff, m);
+    if (m > kLevels) ++failing;
+    for (int c = 0; c < 3; ++c) diff.bytes[4 * p + c] = std::byte(std::min(255, m * 16));
+    diff.bytes[4 * p + 3] = std::byte(255);
+  }
+  const double fraction = double(failing) / double(a.ldr.bytes.size() / 4);
+  std::printf("[ frame    ] %s vs vulkan, %s: largest difference %d levels, %.4f%% of pixels beyond %d\n",
+              GetParam().backend.c_str(), GetParam().tier.c_str(), maxDiff, 100 * fraction, kLevels);
+  if (fraction > kBudget) {
+    const auto dir = outputDir();
+    const std::string stem = GetParam().backend + "-vs-vulkan-" + GetParam().tier;
+    writePng(dir / (stem + ".vulkan.png"), a.ldr);
+    writePng(dir / (stem + "." + GetParam().backend + ".png"), b.ldr);
+    writePng(dir / (stem + ".difference.png"), diff);
+  }
+  EXPECT_LE(fraction, kBudget) << failing << " pixels differ by more than " << kLevels << " levels";
+}
+
+INSTANTIATE_TEST_SUITE_P(Frames, FrameTest, ::testing::ValuesIn(params()), paramName);
+
+}  // namespace
+}  // namespace squall::techniques
