@@ -11,6 +11,9 @@
 #if SQUALL_HAVE_OPENGL
 #include <squall/backends/opengl.h>
 #endif
+#if SQUALL_HAVE_CPU
+#include <squall/backends/cpu.h>
+#endif
 
 namespace squall {
 namespace {
@@ -23,6 +26,9 @@ std::vector<rhi::backend::BackendEntry> entries() {
 #if SQUALL_HAVE_OPENGL
   list.push_back(backends::opengl::entry45());
   list.push_back(backends::opengl::entry33());
+#endif
+#if SQUALL_HAVE_CPU
+  list.push_back(backends::cpu::entry());
 #endif
   return list;
 }

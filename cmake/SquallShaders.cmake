@@ -7,6 +7,12 @@
 # reflection, so a shader outside the supported subset fails the build), writes a
 # <name>.layout.txt beside each .spv, and embeds the words in a static library <target>
 # whose table is squall::shaders::<target>() (see shaders/include/squall/shaders.h).
+#
+# With SQUALL_CPU, each validated module is also translated to C++ (squall_cpu_translate, on
+# SPIRV-Cross's C++ backend; a construct the CPU runtime does not execute fails the build naming
+# the shader) and compiled into <target>_cpu, linked whole into every user of <target>: each
+# translation registers itself by the hash of its SPIR-V, so the CPU backend finds the native
+# code of a module handed to Device::createShader.
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val REQUIRED)
 
@@ -19,6 +25,7 @@ function(squall_add_shader_library target)
   endforeach()
   set(spv_files)
   set(embed_args)
+  set(cpp_files)
   foreach(src IN LISTS ARG_SOURCES)
     set(in ${ARG_SOURCE_DIR}/${src})
     set(out ${outdir}/${src}.spv)
@@ -35,6 +42,15 @@ function(squall_add_shader_library target)
       VERBATIM)
     list(APPEND spv_files ${out})
     list(APPEND embed_args ${src}=${out})
+    if(SQUALL_CPU)
+      add_custom_command(
+        OUTPUT ${out}.cpp
+        COMMAND squall_cpu_translate ${out}.cpp ${src} ${out}
+        DEPENDS squall_cpu_translate ${out}
+        COMMENT "SPIR-V -> C++ (CPU backend) ${src}"
+        VERBATIM)
+      list(APPEND cpp_files ${out}.cpp)
+    endif()
   endforeach()
   set(gen ${outdir}/${target}_embedded.cpp)
   add_custom_command(
@@ -45,4 +61,12 @@ function(squall_add_shader_library target)
     VERBATIM)
   add_library(${target} STATIC ${gen})
   target_link_libraries(${target} PUBLIC squall::shaders)
+  if(SQUALL_CPU)
+    add_library(${target}_cpu STATIC ${cpp_files})
+    target_link_libraries(${target}_cpu PUBLIC squall::cpu_runtime)
+    # Generated code: SPIRV-Cross declares what it may not use and names temporaries freely.
+    target_compile_options(${target}_cpu PRIVATE -Wno-unused -Wno-unused-parameter -Wno-unused-but-set-variable)
+    # Nothing names a translation: only its static registration keeps it, so link it whole.
+    target_link_libraries(${target} PUBLIC "$<LINK_LIBRARY:WHOLE_ARCHIVE,${target}_cpu>")
+  endif()
 endfunction()

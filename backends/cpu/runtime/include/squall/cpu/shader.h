@@ -1,0 +1,379 @@
+// squall CPU backend — the runtime that translated shaders are written against.
+//
+// Every shader of every shader library is translated at build time to C++ (backends/cpu/tools/
+// translate.cpp, on SPIRV-Cross's C++ backend) and compiled against this header. A translated
+// shader is one struct `Shader` deriving from the invocation base of its stage (the built-in
+// variables are its members), holding its resources by reference (blocks) or by value (texture
+// and image descriptors), its private globals and its stage inputs/outputs. A ShaderModule
+// describes it (name, SPIR-V hash, stage facts, type-erased construct/main) and registers it, so
+// the backend finds native code for a SPIR-V module handed to Device::createShader.
+//
+// GLSL's built-in functions are GLM's (vectors, matrices, maths, packing), plus what GLM lacks:
+// textures and images (sampling.h), atomics, barriers, derivatives.
+#pragma once
+
+#ifndef GLM_FORCE_SWIZZLE
+#define GLM_FORCE_SWIZZLE  // v.xy() as functions: SPIRV-Cross's C++ backend emits swizzles so
+#endif
+#ifndef GLM_FORCE_CTOR_INIT
+#define GLM_FORCE_CTOR_INIT  // a shader's uninitialised variables read as zero: deterministic
+#endif
+#include <glm/glm.hpp>
+
+#include <squall/rhi/reflection.h>
+#include <squall/rhi/types.h>
+
+#include <array>
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+namespace glm {
+// GLSL's not(bvec), which SPIRV-Cross emits as `not(v)`, i.e. `!(v)` in C++.
+template <length_t L, qualifier Q>
+vec<L, bool, Q> operator!(const vec<L, bool, Q>& v) {
+  return not_(v);
+}
+}  // namespace glm
+
+namespace squall::cpu {
+
+// ---------------------------------------------------------------------------------------------
+// Diagnostics (runtime.cpp). Every access through a runtime array, a strided array or an image
+// is checked: out of bounds, a read returns zero and a write is discarded (robust access), and
+// on a device with validation on the first such access of a submission is reported, naming the
+// shader, the invocation and the resource.
+namespace detail {
+// Bytes from p to the end of the bound buffer range that contains p (0: none contains it).
+size_t boundBytesFrom(const void* p);
+void reportOutOfBounds(const char* what, const void* base, size_t index, size_t count);
+void barrier();
+void emitVertex();
+void endPrimitive();
+// Zeroed scratch storage that absorbs an out-of-bounds access.
+void* scratch(size_t bytes);
+
+template <class T>
+T& absorb() {
+  return *static_cast<T*>(scratch(sizeof(T)));
+}
+}  // namespace detail
+
+// `T name[]` at the end of a buffer block: its length is what the bound range leaves.
+template <class T, size_t Stride>
+struct RuntimeArray {
+  static_assert(sizeof(T) <= Stride, "array stride smaller than its element");
+  size_t count() const { return detail::boundBytesFrom(this) / Stride; }
+  int32_t length() const { return int32_t(count()); }
+  T& operator[](size_t i) {
+    const std::byte* base = reinterpret_cast<const std::byte*>(this);
+    if ((i + 1) * Stride > detail::boundBytesFrom(base) + (Stride - sizeof(T))) {
+      detail::reportOutOfBounds("runtime array", this, i, count());
+      return detail::absorb<T>();
+    }
+    return *reinterpret_cast<T*>(reinterpret_cast<std::byte*>(this) + i * Stride);
+  }
+  const T& operator[](size_t i) const { return const_cast<RuntimeArray&>(*this)[i]; }
+};
+
+// `T name[N]` in a block whose ArrayStride is not sizeof(T) (std140 float arrays, ...).
+template <class T, size_t N, size_t Stride>
+struct Strided {
+  static_assert(sizeof(T) <= Stride, "array stride smaller than its element");
+  alignas(4) std::byte data[N * Stride];
+  static constexpr int32_t length() { return int32_t(N); }
+  T& operator[](size_t i) {
+    if (i >= N) {
+      detail::reportOutOfBounds("array", this, i, N);
+      return detail::absorb<T>();
+    }
+    return *reinterpret_cast<T*>(data + i * Stride);
+  }
+  const T& operator[](size_t i) const { return const_cast<Strided&>(*this)[i]; }
+  operator std::array<T, N>() const {
+    std::array<T, N> a;
+    for (size_t i = 0; i < N; ++i) std::memcpy(&a[i], data + i * Stride, sizeof(T));
+    return a;
+  }
+  Strided& operator=(const std::array<T, N>& a) {
+    for (size_t i = 0; i < N; ++i) std::memcpy(data + i * Stride, &a[i], sizeof(T));
+    return *this;
+  }
+};
+
+// A column-major matrix in a block whose MatrixStride is not the column size (std140 mat3).
+template <int C, int R, size_t Stride>
+struct StridedMat {
+  using Column = glm::vec<R, float>;
+  using Matrix = glm::mat<C, R, float>;
+  alignas(4) std::byte data[C * Stride];
+  Column& operator[](size_t c) { return *reinterpret_cast<Column*>(data + c * Stride); }
+  const Column& operator[](size_t c) const { return *reinterpret_cast<const Column*>(data + c * Stride); }
+  operator Matrix() const {
+    Matrix m;
+    for (int c = 0; c < C; ++c) m[c] = (*this)[c];
+    return m;
+  }
+  StridedMat& operator=(const Matrix& m) {
+    for (int c = 0; c < C; ++c) (*this)[c] = m[c];
+    return *this;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Textures as the runtime sees them: tightly packed texels, mip by mip, each mip layer by layer
+// (3D: slice by slice).
+struct TextureData {
+  rhi::Format format = rhi::Format::Undefined;
+  rhi::TextureType type = rhi::TextureType::Tex2D;
+  uint32_t width = 1, height = 1, depth = 1, layers = 1, mips = 1;
+  uint32_t texelBytes = 0;
+  std::byte* bytes = nullptr;
+  std::array<size_t, 16> mipOffset{};  // byte offset of each mip
+
+  uint32_t mipWidth(uint32_t m) const { return width >> m ? width >> m : 1; }
+  uint32_t mipHeight(uint32_t m) const { return height >> m ? height >> m : 1; }
+  uint32_t mipDepth(uint32_t m) const {
+    return type == rhi::TextureType::Tex3D ? (depth >> m ? depth >> m : 1) : 1;
+  }
+  // Array layers (cube: 6 faces; 3D: the mip's slices).
+  uint32_t mipLayers(uint32_t m) const { return type == rhi::TextureType::Tex3D ? mipDepth(m) : layers; }
+  std::byte* texel(uint32_t mip, uint32_t layer, uint32_t x, uint32_t y) const {
+    return bytes + mipOffset[mip] + ((size_t(layer) * mipHeight(mip) + y) * mipWidth(mip) + x) * texelBytes;
+  }
+};
+
+// What a sampled-texture or storage-image binding resolves to.
+struct TextureBinding {
+  const TextureData* texture = nullptr;
+  rhi::SamplerDesc sampler;  // sampled textures
+  uint32_t baseMip = 0, mipCount = 1, baseLayer = 0, layerCount = 1;
+  const char* name = "";
+};
+
+// Texel encodings (texels.cpp): every rhi::Format as float / int / uint vectors.
+glm::vec4 loadTexelFloat(rhi::Format f, const std::byte* p);
+glm::uvec4 loadTexelUint(rhi::Format f, const std::byte* p);
+void storeTexelFloat(rhi::Format f, std::byte* p, const glm::vec4& v);
+void storeTexelUint(rhi::Format f, std::byte* p, const glm::uvec4& v);
+
+// ---------------------------------------------------------------------------------------------
+// The resources of one draw or dispatch, resolved (set, binding) -> memory.
+class Bindings {
+ public:
+  static constexpr uint32_t kSlots = rhi::kMaxBindingSets * rhi::kMaxBindingsPerSet;
+  struct Buffer {
+    std::byte* data = nullptr;
+    size_t size = 0;
+    const char* name = "";
+  };
+
+  template <class T>
+  T& buffer(uint32_t set, uint32_t binding) const {
+    return *reinterpret_cast<T*>(buffers[slot(set, binding)].data);
+  }
+  template <class T>
+  T& push() const {
+    return *reinterpret_cast<T*>(const_cast<std::byte*>(pushData));
+  }
+  template <class T>
+  T texture(uint32_t set, uint32_t binding) const {
+    return T(&textures[slot(set, binding)]);
+  }
+  static uint32_t slot(uint32_t set, uint32_t binding) { return set * rhi::kMaxBindingsPerSet + binding; }
+
+  std::array<Buffer, kSlots> buffers{};
+  std::array<TextureBinding, kSlots> textures{};
+  alignas(16) std::byte pushData[256]{};
+};
+
+// ---------------------------------------------------------------------------------------------
+// Invocation bases: the built-in variables of each stage.
+struct ComputeInvocation {
+  glm::uvec3 gl_GlobalInvocationID{0}, gl_LocalInvocationID{0}, gl_WorkGroupID{0}, gl_NumWorkGroups{0};
+  glm::uvec3 gl_WorkGroupSize{1};
+  uint32_t gl_LocalInvocationIndex = 0;
+  static void barrier() { detail::barrier(); }
+  static void memoryBarrier() {}  // invocations of a workgroup share one coherent memory
+  static void memoryBarrierShared() {}
+  static void memoryBarrierBuffer() {}
+  static void memoryBarrierImage() {}
+  static void groupMemoryBarrier() {}
+};
+
+struct VertexInvocation {
+  int32_t gl_VertexID = 0;    // gl_VertexIndex: with the base vertex
+  int32_t gl_InstanceID = 0;  // without the base instance (SPIRV-Cross adds it back)
+  int32_t SPIRV_Cross_BaseInstance = 0;
+  int32_t SPIRV_Cross_BaseVertex = 0;
+  glm::vec4 gl_Position{0};
+  float gl_PointSize = 1.0f;
+};
+
+struct FragmentInvocation {
+  glm::vec4 gl_FragCoord{0};
+  bool gl_FrontFacing = true;
+  float gl_FragDepth = 0;
+  bool gl_HelperInvocation = false;
+  int32_t gl_PrimitiveID = 0;
+  // Derivatives across the invocation's 2x2 quad (fine: per row / per column of the quad).
+  template <class T>
+  static T dFdx(const T& v);
+  template <class T>
+  static T dFdy(const T& v);
+  template <class T>
+  static T fwidth(const T& v) {
+    return glm::abs(dFdx(v)) + glm::abs(dFdy(v));
+  }
+  template <class T>
+  static T dFdxFine(const T& v) { return dFdx(v); }
+  template <class T>
+  static T dFdyFine(const T& v) { return dFdy(v); }
+  template <class T>
+  static T dFdxCoarse(const T& v) { return dFdx(v); }
+  template <class T>
+  static T dFdyCoarse(const T& v) { return dFdy(v); }
+};
+
+// `discard`: ends the fragment invocation (thrown, caught by the rasterizer).
+struct Discard {};
+
+struct GeometryInvocation {
+  struct PerVertex {
+    glm::vec4 gl_Position{0};
+    float gl_PointSize = 1.0f;
+  };
+  std::array<PerVertex, 6> gl_in{};
+  glm::vec4 gl_Position{0};
+  float gl_PointSize = 1.0f;
+  int32_t gl_PrimitiveIDIn = 0;
+  int32_t gl_InvocationID = 0;
+  static void EmitVertex() { detail::emitVertex(); }
+  static void EndPrimitive() { detail::endPrimitive(); }
+};
+
+// ---------------------------------------------------------------------------------------------
+// A translated shader, type-erased for the backend.
+enum class Stage : uint8_t { Vertex, Geometry, Fragment, Compute };
+
+struct ShaderModule {
+  const char* name;
+  uint64_t hash;  // FNV-1a 64 of the SPIR-V words, as computed by moduleHash()
+  uint32_t wordCount;
+  std::array<uint32_t, 3> workgroupSize;
+  size_t sharedBytes;  // compute: the workgroup's shared variables
+  bool usesBarrier;
+  bool usesDerivatives;
+  size_t invocationBytes;
+  size_t invocationAlign;
+  void (*construct)(void* at, const Bindings& b, void* shared);
+  void (*destroy)(void* at);
+  void (*main)(void* at);
+  ComputeInvocation* (*compute)(void* at);
+  VertexInvocation* (*vertex)(void* at);
+  FragmentInvocation* (*fragment)(void* at);
+  GeometryInvocation* (*geometry)(void* at);
+  void* (*input)(void* at, uint32_t location);   // a user input's storage, by location
+  void* (*output)(void* at, uint32_t location);  // a user output's storage, by location
+};
+
+template <class Base, class S>
+Base* baseOf(void* at) {
+  if constexpr (std::is_base_of_v<Base, S>)
+    return static_cast<S*>(at);
+  else
+    return nullptr;
+}
+
+template <class S>
+ShaderModule describe(const char* name, uint64_t hash, uint32_t words, uint32_t x, uint32_t y, uint32_t z,
+                      size_t sharedBytes, bool barrier, bool derivatives, void* (*input)(void*, uint32_t),
+                      void* (*output)(void*, uint32_t)) {
+  return ShaderModule{
+      name, hash, words, {x, y, z}, sharedBytes, barrier, derivatives, sizeof(S), alignof(S),
+      [](void* at, const Bindings& b, void* shared) { new (at) S(b, shared); },
+      [](void* at) { static_cast<S*>(at)->~S(); },
+      [](void* at) { static_cast<S*>(at)->main(); },
+      &baseOf<ComputeInvocation, S>, &baseOf<VertexInvocation, S>, &baseOf<FragmentInvocation, S>,
+      &baseOf<GeometryInvocation, S>, input, output};
+}
+
+// Registers a module with the runtime (a static object of every translated shader).
+struct Registration {
+  explicit Registration(const ShaderModule& m);
+};
+
+// The hash translated modules are registered by.
+uint64_t moduleHash(const uint32_t* words, size_t count);
+// The native code of a SPIR-V module, or nullptr when none was compiled in.
+const ShaderModule* findModule(const uint32_t* words, size_t count);
+
+// ---------------------------------------------------------------------------------------------
+// GLSL built-ins beyond GLM.
+namespace glsl {
+using namespace glm;
+
+template <class T>
+T atomicAdd(T& mem, T v) {
+  return std::atomic_ref<T>(mem).fetch_add(v);
+}
+template <class T>
+T atomicAnd(T& mem, T v) {
+  return std::atomic_ref<T>(mem).fetch_and(v);
+}
+template <class T>
+T atomicOr(T& mem, T v) {
+  return std::atomic_ref<T>(mem).fetch_or(v);
+}
+template <class T>
+T atomicXor(T& mem, T v) {
+  return std::atomic_ref<T>(mem).fetch_xor(v);
+}
+template <class T>
+T atomicExchange(T& mem, T v) {
+  return std::atomic_ref<T>(mem).exchange(v);
+}
+template <class T>
+T atomicMin(T& mem, T v) {
+  std::atomic_ref<T> a(mem);
+  T old = a.load();
+  while (v < old && !a.compare_exchange_weak(old, v)) {
+  }
+  return old;
+}
+template <class T>
+T atomicMax(T& mem, T v) {
+  std::atomic_ref<T> a(mem);
+  T old = a.load();
+  while (v > old && !a.compare_exchange_weak(old, v)) {
+  }
+  return old;
+}
+template <class T>
+T atomicCompSwap(T& mem, T compare, T v) {
+  std::atomic_ref<T>(mem).compare_exchange_strong(compare, v);
+  return compare;
+}
+
+}  // namespace glsl
+}  // namespace squall::cpu
+
+#include <squall/cpu/images.h>
+
+namespace squall::cpu {
+template <class T>
+T FragmentInvocation::dFdx(const T& v) {
+  T all[4];
+  uint32_t lane = 0;
+  detail::quadExchange(&v, all, sizeof(T), lane);
+  return all[(lane & 2u) | 1u] - all[lane & 2u];
+}
+template <class T>
+T FragmentInvocation::dFdy(const T& v) {
+  T all[4];
+  uint32_t lane = 0;
+  detail::quadExchange(&v, all, sizeof(T), lane);
+  return all[2u | (lane & 1u)] - all[lane & 1u];
+}
+}  // namespace squall::cpu

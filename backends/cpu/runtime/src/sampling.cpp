@@ -1,0 +1,168 @@
+// Filtering as Vulkan specifies it: texel-space coordinates u = s * size - 0.5 for linear
+// filtering, floor(s * size) for nearest; address modes per axis; mip selection by LOD clamped
+// to the sampler's range and the binding's mips; depth compare before filtering.
+#include <squall/cpu/shader.h>
+
+#include <cmath>
+
+namespace squall::cpu::detail {
+
+namespace {
+
+int wrap(int i, int size, rhi::AddressMode mode) {
+  switch (mode) {
+    case rhi::AddressMode::Repeat: {
+      const int r = i % size;
+      return r < 0 ? r + size : r;
+    }
+    case rhi::AddressMode::MirroredRepeat: {
+      const int period = 2 * size;
+      int r = i % period;
+      if (r < 0) r += period;
+      return r < size ? r : period - 1 - r;
+    }
+    case rhi::AddressMode::ClampToEdge:
+    default: return i < 0 ? 0 : (i >= size ? size - 1 : i);
+  }
+}
+
+// Cube direction -> face and 2D coordinates in [0, 1] (Vulkan's major-axis table).
+uint32_t cubeFace(glm::vec3 d, glm::vec2& st) {
+  const glm::vec3 a = glm::abs(d);
+  uint32_t face;
+  float sc, tc, ma;
+  if (a.x >= a.y && a.x >= a.z) {
+    face = d.x >= 0 ? 0 : 1;
+    ma = a.x;
+    sc = d.x >= 0 ? -d.z : d.z;
+    tc = -d.y;
+  } else if (a.y >= a.z) {
+    face = d.y >= 0 ? 2 : 3;
+    ma = a.y;
+    sc = d.x;
+    tc = d.y >= 0 ? d.z : -d.z;
+  } else {
+    face = d.z >= 0 ? 4 : 5;
+    ma = a.z;
+    sc = d.z >= 0 ? d.x : -d.x;
+    tc = -d.y;
+  }
+  st = glm::vec2(0.5f * (sc / ma + 1.0f), 0.5f * (tc / ma + 1.0f));
+  return face;
+}
+
+struct Lookup {
+  const TextureBinding& b;
+  const TextureData& t;
+  bool compare;
+  float ref;
+
+  float compareOne(float d) const {
+    bool pass = false;
+    switch (b.sampler.compareOp) {
+      case rhi::CompareOp::Never: pass = false; break;
+      case rhi::CompareOp::Less: pass = ref < d; break;
+      case rhi::CompareOp::Equal: pass = ref == d; break;
+      case rhi::CompareOp::LessEqual: pass = ref <= d; break;
+      case rhi::CompareOp::Greater: pass = ref > d; break;
+      case rhi::CompareOp::NotEqual: pass = ref != d; break;
+      case rhi::CompareOp::GreaterEqual: pass = ref >= d; break;
+      case rhi::CompareOp::Always: pass = true; break;
+    }
+    return pass ? 1.0f : 0.0f;
+  }
+
+  glm::vec4 fetch(uint32_t mip, uint32_t layer, int x, int y) const {
+    glm::vec4 v = loadTexelFloat(t.format, t.texel(mip, layer, uint32_t(x), uint32_t(y)));
+    if (compare) v = glm::vec4(compareOne(v.x), 0, 0, 1);
+    return v;
+  }
+
+  // One mip level: 2D (with a layer) or 3D (z normalized).
+  glm::vec4 level(uint32_t mip, glm::vec3 c, uint32_t layer, bool linear, bool is3d) const {
+    const int w = int(t.mipWidth(mip)), h = int(t.mipHeight(mip)), d = int(t.mipDepth(mip));
+    const auto& s = b.sampler;
+    if (!linear) {
+      const int x = wrap(int(std::floor(c.x * float(w))), w, s.addressU);
+      const int y = wrap(int(std::floor(c.y * float(h))), h, s.addressV);
+      const uint32_t z = is3d ? uint32_t(wrap(int(std::floor(c.z * float(d))), d, s.addressW)) : layer;
+      return fetch(mip, z, x, y);
+    }
+    const float u = c.x * float(w) - 0.5f, v = c.y * float(h) - 0.5f;
+    const float fu = std::floor(u), fv = std::floor(v);
+    const float au = u - fu, av = v - fv;
+    const int x0 = wrap(int(fu), w, s.addressU), x1 = wrap(int(fu) + 1, w, s.addressU);
+    const int y0 = wrap(int(fv), h, s.addressV), y1 = wrap(int(fv) + 1, h, s.addressV);
+    auto bilinear = [&](uint32_t z) {
+      const glm::vec4 a = glm::mix(fetch(mip, z, x0, y0), fetch(mip, z, x1, y0), au);
+      const glm::vec4 bb = glm::mix(fetch(mip, z, x0, y1), fetch(mip, z, x1, y1), au);
+      return glm::mix(a, bb, av);
+    };
+    if (!is3d) return bilinear(layer);
+    const float ww = c.z * float(d) - 0.5f;
+    const float fw = std::floor(ww);
+    const int z0 = wrap(int(fw), d, s.addressW), z1 = wrap(int(fw) + 1, d, s.addressW);
+    return glm::mix(bilinear(uint32_t(z0)), bilinear(uint32_t(z1)), ww - fw);
+  }
+
+  glm::vec4 sample(glm::vec3 coord, float lod, bool cube) const {
+    const auto& s = b.sampler;
+    const bool is3d = t.type == rhi::TextureType::Tex3D;
+    uint32_t layer = b.baseLayer;
+    glm::vec3 c = coord;
+    if (cube) {
+      glm::vec2 st;
+      layer = b.baseLayer + cubeFace(coord, st);
+      c = glm::vec3(st, 0.0f);
+    } else if (t.type == rhi::TextureType::Tex2DArray) {
+      const float l = std::floor(coord.z + 0.5f);
+      layer = b.baseLayer + uint32_t(glm::clamp(l, 0.0f, float(b.layerCount - 1)));
+    }
+    // LOD: clamped to the sampler's range, then to the view's levels.
+    const float maxLevel = float(b.mipCount - 1);
+    float l = glm::clamp(lod, s.minLod, s.maxLod);
+    const bool magnify = l <= 0.0f;
+    const bool linear = (magnify ? s.magFilter : s.minFilter) == rhi::Filter::Linear;
+    l = glm::clamp(l, 0.0f, maxLevel);
+    if (s.mipFilter == rhi::Filter::Nearest || b.mipCount == 1) {
+      // Vulkan: level = ceil(lod + 0.5) - 1 for nearest mip selection.
+      const float level = glm::clamp(std::ceil(l + 0.5f) - 1.0f, 0.0f, maxLevel);
+      return this->level(b.baseMip + uint32_t(level), c, layer, linear, is3d);
+    }
+    const uint32_t m0 = uint32_t(std::floor(l));
+    const uint32_t m1 = m0 + 1 <= uint32_t(maxLevel) ? m0 + 1 : m0;
+    const float f = l - float(m0);
+    const glm::vec4 a = this->level(b.baseMip + m0, c, layer, linear, is3d);
+    if (f == 0.0f || m1 == m0) return a;
+    return glm::mix(a, this->level(b.baseMip + m1, c, layer, linear, is3d), f);
+  }
+};
+
+}  // namespace
+
+glm::vec4 sampleFloat(const TextureBinding& b, glm::vec3 coord, float lod, bool cube) {
+  return Lookup{b, *b.texture, false, 0.0f}.sample(coord, lod, cube);
+}
+
+float sampleCompare(const TextureBinding& b, glm::vec3 coord, float ref, float lod, bool cube) {
+  // D16/D32F references are clamped to [0, 1] (Vulkan: for unorm formats; D32F too in GL).
+  if (b.texture->format == rhi::Format::D16Unorm) ref = glm::clamp(ref, 0.0f, 1.0f);
+  return Lookup{b, *b.texture, true, ref}.sample(coord, lod, cube).x;
+}
+
+std::byte* imageTexel(const TextureBinding& b, glm::ivec3 c, const char* op) {
+  const TextureData& t = *b.texture;
+  const uint32_t m = b.baseMip;
+  const bool layered = t.type != rhi::TextureType::Tex2D;
+  const uint32_t layers = t.type == rhi::TextureType::Tex3D ? t.mipDepth(m) : b.layerCount;
+  if (c.x < 0 || c.y < 0 || uint32_t(c.x) >= t.mipWidth(m) || uint32_t(c.y) >= t.mipHeight(m) ||
+      (layered && (c.z < 0 || uint32_t(c.z) >= layers))) {
+    reportOutOfBounds(op, b.texture, size_t(c.x) + size_t(c.y) * t.mipWidth(m),
+                      size_t(t.mipWidth(m)) * t.mipHeight(m));
+    return nullptr;
+  }
+  const uint32_t layer = t.type == rhi::TextureType::Tex3D ? uint32_t(c.z) : b.baseLayer + (layered ? uint32_t(c.z) : 0);
+  return t.texel(m, layer, uint32_t(c.x), uint32_t(c.y));
+}
+
+}  // namespace squall::cpu::detail

@@ -1,0 +1,274 @@
+// The Driver: capabilities, objects, synchronous submissions, the worker pool, the entry.
+#include <squall/backends/cpu.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <string>
+#include <utility>
+
+#include "cpu_internal.h"
+
+namespace squall::backends::cpu {
+
+// ---------------------------------------------------------------------------------------------
+CpuTexture::CpuTexture(const rhi::TextureDesc& d) : name(d.name) {
+  data.format = d.format;
+  data.type = d.type;
+  data.width = d.width;
+  data.height = d.height;
+  data.depth = d.type == rhi::TextureType::Tex3D ? d.depth : 1;
+  data.layers = d.type == rhi::TextureType::Cube ? 6 : d.type == rhi::TextureType::Tex2DArray ? d.layers : 1;
+  data.mips = d.mips;
+  data.texelBytes = rhi::formatInfo(d.format).bytesPerTexel;
+  if (d.mips > data.mipOffset.size()) throw Error("cpu backend: texture '" + d.name + "' has more than 16 mips");
+  size_t bytes = 0;
+  for (uint32_t m = 0; m < d.mips; ++m) {
+    data.mipOffset[m] = bytes;
+    bytes += size_t(data.mipWidth(m)) * data.mipHeight(m) * data.mipLayers(m) * data.texelBytes;
+  }
+  memory = std::make_unique<Memory>(bytes);
+  data.bytes = memory->data();
+}
+
+// ---------------------------------------------------------------------------------------------
+WorkerPool::WorkerPool(uint32_t threads) {
+  for (uint32_t i = 1; i < threads; ++i) workers_.emplace_back([this] { work(); });
+}
+
+WorkerPool::~WorkerPool() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  for (auto& t : workers_) t.join();
+}
+
+void WorkerPool::runChunks() {
+  for (;;) {
+    uint32_t first;
+    {
+      std::lock_guard lock(mutex_);
+      if (next_ >= items_) return;
+      first = next_;
+      next_ += chunk_;
+    }
+    const uint32_t count = std::min(chunk_, items_ - first);
+    try {
+      (*job_)(first, count);
+    } catch (...) {
+      std::lock_guard lock(mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+  }
+}
+
+void WorkerPool::work() {
+  uint64_t seen = 0;
+  for (;;) {
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      ++busy_;
+    }
+    runChunks();
+    {
+      std::lock_guard lock(mutex_);
+      --busy_;
+    }
+    done_.notify_all();
+  }
+}
+
+void WorkerPool::parallelFor(uint32_t items, const std::function<void(uint32_t, uint32_t)>& fn) {
+  if (items == 0) return;
+  if (workers_.empty() || items == 1) {
+    fn(0, items);
+    return;
+  }
+  {
+    std::lock_guard lock(mutex_);
+    job_ = &fn;
+    items_ = items;
+    next_ = 0;
+    // Several chunks per thread balance uneven work; the split never changes results.
+    chunk_ = std::max<uint32_t>(1, items / (threads() * 4));
+    error_ = nullptr;
+    ++generation_;
+  }
+  wake_.notify_all();
+  runChunks();
+  std::unique_lock lock(mutex_);
+  done_.wait(lock, [&] { return busy_ == 0 && next_ >= items_; });
+  job_ = nullptr;
+  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+}
+
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+uint32_t threadCount() {
+  if (const char* env = std::getenv("SQUALL_CPU_THREADS"); env && *env) {
+    char* end = nullptr;
+    const long n = std::strtol(env, &end, 10);
+    if (*end != 0 || n < 1 || n > 256)
+      throw Error(std::string("SQUALL_CPU_THREADS='") + env + "': expected a thread count from 1 to 256");
+    return uint32_t(n);
+  }
+  const uint32_t hw = std::thread::hardware_concurrency();
+  return hw ? hw : 1;
+}
+
+uint64_t nowNs() {
+  return uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      std::chrono::steady_clock::now().time_since_epoch())
+                      .count());
+}
+
+rhi::Capabilities capabilities() {
+  using rhi::Format;
+  rhi::Capabilities c;
+  // What the backend executes today: compute (any workgroup size, shared memory, barriers,
+  // atomics on buffers and images), copies, fills and host access. Not yet: draws (no format is
+  // renderable, so no graphics case runs), geometry shaders, indirect commands, sampled
+  // textures, timestamps (their case needs render passes).
+  c.compute = true;
+  c.storageBuffers = true;
+  for (Format f : {Format::R8Unorm, Format::RG8Unorm, Format::RGBA8Unorm, Format::R16F, Format::RG16F,
+                   Format::RGBA16F, Format::R32F, Format::RG32F, Format::RGBA32F, Format::R32Uint,
+                   Format::R32Sint, Format::RG32Uint, Format::RGBA32Uint})
+    c.formats[size_t(f)] |= rhi::kFormatStorage;
+  c.formats[size_t(Format::R32Uint)] |= rhi::kFormatStorageAtomic;
+  c.formats[size_t(Format::R32Sint)] |= rhi::kFormatStorageAtomic;
+  auto& l = c.limits;
+  l.maxTexture2D = 16384;
+  l.maxTexture3D = 2048;
+  l.maxTextureCube = 16384;
+  l.maxTextureLayers = 2048;
+  l.maxColorTargets = 8;
+  l.maxVertexAttributes = 16;
+  l.maxVertexBuffers = 16;
+  l.maxBufferSize = uint64_t(1) << 32;
+  l.maxUniformBufferRange = 1u << 16;
+  l.maxStorageBufferRange = uint64_t(1) << 31;
+  l.maxPushConstantSize = sizeof(Bindings::pushData);
+  l.uniformBufferAlignment = 16;
+  l.storageBufferAlignment = 16;
+  l.maxWorkgroupSize = {1024, 1024, 64};
+  l.maxWorkgroupInvocations = 1024;
+  l.maxWorkgroupCount = {65535, 65535, 65535};
+  l.maxSharedMemory = 32768;
+  l.maxGeometryOutputVertices = 0;
+  l.maxViewportSize = 16384;
+  l.timestampPeriodNs = 0;
+  return c;
+}
+
+class CpuDriver final : public be::Driver {
+ public:
+  explicit CpuDriver(const rhi::DeviceDesc& desc) : device_(threadCount()), caps_(capabilities()) {
+    info_.backend = "cpu";
+    info_.deviceName = "squall CPU emulation (" + std::to_string(device_.pool.threads()) + " threads)";
+    info_.driver = "squall CPU runtime";
+    info_.api = "SPIR-V as C++ (SPIRV-Cross C++ backend, build time)";
+    // The backend's own checks (out-of-bounds accesses, barriers not reached by every
+    // invocation) are its validation layer: on with validation, reported as messages.
+    info_.validation = desc.validation;
+    device_.diagnostics.enabled = desc.validation;
+  }
+
+  const rhi::DeviceInfo& info() const override { return info_; }
+  const rhi::Capabilities& caps() const override { return caps_; }
+
+  std::unique_ptr<be::BufferObject> createBuffer(const rhi::BufferDesc& desc) override {
+    return std::make_unique<CpuBuffer>(desc);
+  }
+  std::byte* mappedPointer(be::BufferObject* buffer) override { return static_cast<CpuBuffer*>(buffer)->memory.data(); }
+  void invalidateMapped(be::BufferObject*, uint64_t, uint64_t) override {}  // one coherent memory
+  void flushMapped(be::BufferObject*, uint64_t, uint64_t) override {}
+  std::unique_ptr<be::TextureObject> createTexture(const rhi::TextureDesc& desc) override {
+    return std::make_unique<CpuTexture>(desc);
+  }
+  std::unique_ptr<be::SamplerObject> createSampler(const rhi::SamplerDesc& desc) override {
+    return std::make_unique<CpuSampler>(desc);
+  }
+  std::unique_ptr<be::ShaderObject> createShader(std::span<const uint32_t> words,
+                                                 const rhi::ShaderReflection& reflection) override {
+    const ShaderModule* m = squall::cpu::findModule(words.data(), words.size());
+    if (!m) {
+      char hash[24];
+      std::snprintf(hash, sizeof hash, "%016llx",
+                    static_cast<unsigned long long>(squall::cpu::moduleHash(words.data(), words.size())));
+      throw Error("cpu backend: shader '" + reflection.name + "' (SPIR-V hash " + hash + ", " +
+                  std::to_string(words.size()) +
+                  " words) has no native code: the CPU backend runs only shaders translated at build time "
+                  "(squall_add_shader_library with SQUALL_CPU on)");
+    }
+    auto s = std::make_unique<CpuShader>();
+    s->module = m;
+    s->reflection = reflection;
+    return s;
+  }
+  std::unique_ptr<be::PipelineObject> createGraphicsPipeline(const rhi::GraphicsPipelineDesc& desc, be::ShaderObject*,
+                                                             be::ShaderObject*, be::ShaderObject*,
+                                                             std::span<const rhi::BindingInfo>, uint32_t) override {
+    // Not reached through the rhi today (no renderable format is claimed), but say so if it is.
+    throw Error("cpu backend: pipeline '" + desc.name + "': graphics pipelines are not implemented yet");
+  }
+  std::unique_ptr<be::PipelineObject> createComputePipeline(const rhi::ComputePipelineDesc& desc, be::ShaderObject* cs,
+                                                            std::span<const rhi::BindingInfo>, uint32_t) override {
+    auto p = std::make_unique<CpuPipeline>();
+    p->compute = true;
+    p->cs = static_cast<CpuShader*>(cs);
+    p->name = desc.name;
+    return p;
+  }
+
+  std::unique_ptr<be::Encoder> begin(std::string_view, uint32_t timestampCount) override {
+    return std::make_unique<CpuEncoder>(device_, timestampCount);
+  }
+  rhi::SubmitId submit(std::unique_ptr<be::Encoder> encoder) override {
+    // Synchronous: the work is done when submit returns (its workgroups spread over the pool).
+    auto& e = static_cast<CpuEncoder&>(*encoder);
+    const rhi::SubmitId id = ++submitted_;
+    try {
+      e.execute();
+    } catch (...) {
+      completed_ = id;
+      throw;
+    }
+    completed_ = id;
+    if (!e.timestamps().empty()) timestamps_.emplace_back(id, std::move(e.timestamps()));
+    if (timestamps_.size() > 64) timestamps_.erase(timestamps_.begin());
+    return id;
+  }
+  rhi::SubmitId completed() override { return completed_; }
+  void wait(rhi::SubmitId) override {}
+  std::vector<uint64_t> timestamps(rhi::SubmitId serial) override {
+    for (auto& [id, ts] : timestamps_)
+      if (id == serial) return ts;
+    return {};
+  }
+  std::vector<std::string> takeMessages() override { return device_.diagnostics.take(); }
+
+ private:
+  Device device_;
+  rhi::DeviceInfo info_;
+  rhi::Capabilities caps_;
+  rhi::SubmitId submitted_ = 0, completed_ = 0;
+  std::vector<std::pair<rhi::SubmitId, std::vector<uint64_t>>> timestamps_;
+};
+
+}  // namespace
+
+uint64_t timestampNow() { return nowNs(); }
+
+rhi::backend::BackendEntry entry() {
+  return {"cpu", [](const rhi::DeviceDesc& desc) -> std::unique_ptr<rhi::backend::Driver> {
+            return std::make_unique<CpuDriver>(desc);
+          }};
+}
+
+}  // namespace squall::backends::cpu

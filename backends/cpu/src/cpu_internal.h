@@ -1,0 +1,142 @@
+// Internals of the CPU backend: objects, the worker pool, the encoder.
+#pragma once
+
+#include <squall/cpu/execution.h>
+#include <squall/rhi/driver.h>
+
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace squall::backends::cpu {
+
+namespace rhi = squall::rhi;
+namespace be = squall::rhi::backend;
+using squall::cpu::Bindings;
+using squall::cpu::Diagnostics;
+using squall::cpu::ShaderModule;
+using squall::cpu::TextureData;
+
+// 16-byte aligned host memory (every access a shader makes is at most vec4-aligned).
+struct Memory {
+  std::unique_ptr<std::max_align_t[]> storage;
+  size_t size = 0;
+  explicit Memory(size_t bytes)
+      : storage(new std::max_align_t[(bytes + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t) + 1]()),
+        size(bytes) {}
+  std::byte* data() const { return reinterpret_cast<std::byte*>(storage.get()); }
+};
+
+struct CpuBuffer final : be::BufferObject {
+  explicit CpuBuffer(const rhi::BufferDesc& d) : memory(d.size), name(d.name) {}
+  Memory memory;
+  std::string name;
+};
+
+struct CpuTexture final : be::TextureObject {
+  explicit CpuTexture(const rhi::TextureDesc& d);
+  TextureData data;
+  std::unique_ptr<Memory> memory;
+  std::string name;
+};
+
+struct CpuSampler final : be::SamplerObject {
+  explicit CpuSampler(const rhi::SamplerDesc& d) : desc(d) {}
+  rhi::SamplerDesc desc;
+};
+
+struct CpuShader final : be::ShaderObject {
+  const ShaderModule* module = nullptr;
+  rhi::ShaderReflection reflection;
+};
+
+struct CpuPipeline final : be::PipelineObject {
+  bool compute = false;
+  const CpuShader* cs = nullptr;
+  std::string name;
+};
+
+// Workers that run a range of independent items (workgroups) in parallel. Items are split in
+// contiguous chunks; which thread runs an item never changes what it computes.
+class WorkerPool {
+ public:
+  explicit WorkerPool(uint32_t threads);
+  ~WorkerPool();
+  uint32_t threads() const { return uint32_t(workers_.size()) + 1; }
+  // Runs fn(first, count) over [0, items) on every thread (the caller's included); rethrows
+  // the first exception any chunk threw.
+  void parallelFor(uint32_t items, const std::function<void(uint32_t, uint32_t)>& fn);
+
+ private:
+  void work();
+  void runChunks();
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  const std::function<void(uint32_t, uint32_t)>* job_ = nullptr;
+  uint32_t items_ = 0, chunk_ = 1;
+  uint32_t next_ = 0, busy_ = 0;
+  uint64_t generation_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+};
+
+uint64_t timestampNow();  // ns, steady clock
+
+struct Device;  // the driver's shared state seen by encoders
+
+// One submission: the recorded commands, executed in order by submit().
+class CpuEncoder final : public be::Encoder {
+ public:
+  CpuEncoder(Device& device, uint32_t timestampCount) : device_(device), timestamps_(timestampCount, 0) {}
+  void execute();
+  std::vector<uint64_t>& timestamps() { return timestamps_; }
+
+  void barrier(const be::Barrier& b) override;
+  void beginTimedPass(std::string_view name, uint32_t timestampIndex) override;
+  void endTimedPass(uint32_t timestampIndex) override;
+  void beginRenderPass(const be::ResolvedRenderPass& pass) override;
+  void endRenderPass() override;
+  void setPipeline(be::PipelineObject* pipeline) override;
+  void setViewport(const rhi::Viewport& v) override;
+  void setScissor(const rhi::Rect& r) override;
+  void setVertexBuffer(uint32_t slot, be::BufferObject* buffer, uint64_t offset) override;
+  void setIndexBuffer(be::BufferObject* buffer, rhi::IndexType type, uint64_t offset) override;
+  void setBindings(std::span<const be::ResolvedBinding> bindings) override;
+  void pushConstants(uint32_t offset, std::span<const std::byte> data) override;
+  void draw(uint32_t vertexCount, uint32_t instanceCount, uint32_t firstVertex, uint32_t firstInstance) override;
+  void drawIndexed(uint32_t indexCount, uint32_t instanceCount, uint32_t firstIndex, int32_t vertexOffset,
+                   uint32_t firstInstance) override;
+  void drawIndirect(be::BufferObject* args, uint64_t offset, uint32_t drawCount, uint32_t stride) override;
+  void drawIndexedIndirect(be::BufferObject* args, uint64_t offset, uint32_t drawCount, uint32_t stride) override;
+  void dispatch(uint32_t x, uint32_t y, uint32_t z) override;
+  void dispatchIndirect(be::BufferObject* args, uint64_t offset) override;
+  void copyBuffer(be::BufferObject* src, uint64_t srcOffset, be::BufferObject* dst, uint64_t dstOffset,
+                  uint64_t size) override;
+  void copyBufferToTexture(const be::ResolvedCopy& copy) override;
+  void copyTextureToBuffer(const be::ResolvedCopy& copy) override;
+  void copyTexture(be::TextureObject* src, be::TextureObject* dst, const rhi::TextureCopy& region) override;
+  void fillBuffer(be::BufferObject* dst, uint64_t offset, uint64_t size, uint32_t value) override;
+
+ private:
+  void runDispatch(const CpuPipeline& p, const std::shared_ptr<Bindings>& b, glm::uvec3 groups);
+  Device& device_;
+  std::vector<std::function<void()>> commands_;
+  std::vector<uint64_t> timestamps_;
+  // Recording state.
+  CpuPipeline* pipeline_ = nullptr;
+  std::shared_ptr<Bindings> bindings_ = std::make_shared<Bindings>();
+  bool bindingsShared_ = false;  // a recorded command holds bindings_: copy before changing it
+  Bindings& writableBindings();
+};
+
+struct Device {
+  WorkerPool pool;
+  Diagnostics diagnostics;
+  explicit Device(uint32_t threads) : pool(threads) {}
+};
+
+}  // namespace squall::backends::cpu
