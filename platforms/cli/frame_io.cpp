@@ -20,7 +20,11 @@ techniques::RenderSize parseSize(const std::string& text) {
 techniques::Scene makeScene(const std::string& path, double time) {
   techniques::Scene scene = path.empty() ? techniques::defaultScene() : techniques::loadScene(path);
   if (time != -1) {  // -1: not given
-    if (!(time >= 0 && time <= 24)) throw Error("--time " + std::to_string(time) + " is outside [0, 24] hours");
+    if (!(time >= 0 && time <= 24)) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%g", time);
+      throw Error(std::string("--time ") + text + " is outside [0, 24] hours");
+    }
     scene.timeOfDay = float(time);
   }
   return scene;

@@ -1,8 +1,9 @@
 # The `squall` command line as a user meets it: what it prints and its exit status.
 function(squall_cli_test name rc expect)
-  cmake_parse_arguments(ARG "" "" "ARGS;ENV" ${ARGN})
+  cmake_parse_arguments(ARG "" "ABSENT" "ARGS;ENV" ${ARGN})
   add_test(NAME cli.${name}
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:squall>;${ARG_ARGS}" "-DENV=${ARG_ENV}"
+                   "-DABSENT=${ARG_ABSENT}"
                    -DRC=${rc} "-DEXPECT=${expect}" -P ${CMAKE_CURRENT_SOURCE_DIR}/expect.cmake)
   set_tests_properties(cli.${name} PROPERTIES LABELS "cli")
 endfunction()
@@ -29,4 +30,38 @@ endif()
 if(SQUALL_VULKAN)
   squall_cli_test(unknown_platform nonzero "backend 'vulkan' has no platform 'egl' \\(it has no choice of platform\\)"
                   ARGS conformance --backend vulkan --platform egl)
+endif()
+
+# The frame: `squall render`, `squall tiers`, `squall bench`, and their bad input. A command that
+# fails leaves no output file behind (ABSENT).
+set(out ${CMAKE_CURRENT_BINARY_DIR}/out)
+file(MAKE_DIRECTORY ${out})
+squall_cli_test(render_png zero "render.png: scene \"harbour town\" at 10.00 h, tier next-gen"
+                ARGS render --size 160x90 --out ${out}/render.png)
+squall_cli_test(render_exr zero "render.exr: scene \"harbour town\" at 17.50 h, tier current-gen"
+                ARGS render --size 160x90 --tier current-gen --time 17.5 --out ${out}/render.exr)
+squall_cli_test(tiers_list zero "current-gen +The console generation.*\nnext-gen +.*\(inherits current-gen\)"
+                ARGS tiers)
+squall_cli_test(bench_json zero "gbuffer.*total.*wrote .*bench.json"
+                ARGS bench --tier current-gen --size 64x36 --frames 1 --json ${out}/bench.json)
+squall_cli_test(render_zero_size nonzero "render size 0x90 has a zero side"
+                ARGS render --size 0x90 --out ${out}/zero.png ABSENT ${out}/zero.png)
+squall_cli_test(render_malformed_size nonzero "--size \"wide\": expected WIDTHxHEIGHT"
+                ARGS render --size wide --out ${out}/wide.png ABSENT ${out}/wide.png)
+squall_cli_test(render_size_beyond_limits nonzero "render size 100000x10 is beyond the device's largest 2D texture"
+                ARGS render --size 100000x10 --out ${out}/huge.png ABSENT ${out}/huge.png)
+squall_cli_test(render_time_out_of_range nonzero "--time 25[.0-9]* is outside \\[0, 24\\] hours"
+                ARGS render --time 25 --out ${out}/late.png ABSENT ${out}/late.png)
+squall_cli_test(render_unknown_extension nonzero "--out .*frame.xyz: OpenImageIO cannot write \".xyz\" files"
+                ARGS render --out ${out}/frame.xyz)
+squall_cli_test(render_missing_scene nonzero "/nonexistent/town.toml"
+                ARGS render --scene /nonexistent/town.toml --out ${out}/missing.png ABSENT ${out}/missing.png)
+squall_cli_test(render_unknown_tier nonzero "ultra-gen"
+                ARGS render --tier ultra-gen --out ${out}/ultra.png ABSENT ${out}/ultra.png)
+squall_cli_test(render_set_out_of_range nonzero "--set shadow.size.*outside"
+                ARGS render --set shadow.size=70000 --out ${out}/set.png ABSENT ${out}/set.png)
+if(SQUALL_OPENGL)
+  # GL 3.3 has no storage buffers: next-gen's instanced rain falls back to the geometry shader.
+  squall_cli_test(tiers_show_fallback zero "rain.draw +geometry-shader +fallback +device lacks storageBuffers"
+                  ARGS tiers show next-gen --backend opengl33)
 endif()
