@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # squall's one entry point for a fresh Debian 12 machine (run as root, or with the packages
 # already installed):
-#   ./build.sh run    install what is missing, build, list devices, run the conformance suite
+#   ./build.sh run    install what is missing, build, render the default scene to out/frame.png,
+#                     list the devices
 #   ./build.sh test   install what is missing, build, run the whole test suite through CTest,
 #                     then the same tests again in an ASan/UBSan build
 set -euo pipefail
@@ -46,8 +47,8 @@ build() {  # build DIR [cmake args...]
 case "$mode" in
   run)
     build build
+    build/platforms/squall render   # the harbour town at next-gen on the first backend that runs
     build/platforms/squall devices
-    build/platforms/squall conformance
     ;;
   test)
     build build

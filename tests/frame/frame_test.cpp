@@ -185,6 +185,46 @@ TEST_P(FrameTest, AgreesWithVulkan) {
   EXPECT_LE(fraction, kBudget) << failing << " pixels differ by more than " << kLevels << " levels";
 }
 
+// Speed against error: half-resolution lighting with the depth-aware upsample against the same
+// frame lit at full resolution (the ground truth for this pass). Measured at 320x180 on
+// lavapipe and llvmpipe: mean relative error 0.053, 2.4% of pixels off by more than 50%. Most of
+// it is at albedo and shadow edges inside one surface, which depth cannot see (lighting at half
+// resolution also halves the albedo it multiplies: see the notes); the bounds below leave room
+// for drivers, and catch an upsample that bleeds across depth edges or misplaces texels.
+TEST_P(FrameTest, HalfResolutionLightingErrorAgainstFull) {
+  if (GetParam().tier != "next-gen") GTEST_SKIP() << "measured once per backend";
+  auto d = device(GetParam().backend);
+  auto radiance = [&](const char* resolution) {
+    Renderer r(*d, town(), resolveTier(frameSchema(), "next-gen", {std::string("lighting.resolution=") + resolution}, d->caps()),
+               kSize, {.keepRadiance = true});
+    r.render();
+    return r.readRadiance();
+  };
+  const rhi::ImageData full = radiance("full"), half = radiance("half");
+  expectNoMessages(*d);
+  double sum = 0;
+  size_t big = 0, n = 0;
+  for (size_t i = 0; i < full.bytes.size() / 8; ++i) {
+    double lf = 0, lh = 0;
+    for (int c = 0; c < 3; ++c) {
+      uint16_t a, b;
+      std::memcpy(&a, full.bytes.data() + 8 * i + 2 * c, 2);
+      std::memcpy(&b, half.bytes.data() + 8 * i + 2 * c, 2);
+      lf += halfToFloat(a);
+      lh += halfToFloat(b);
+    }
+    const double e = std::abs(lh - lf) / std::max(lf, 1e-3);
+    sum += e;
+    big += e > 0.5;
+    ++n;
+  }
+  const double mean = sum / double(n), bigFraction = double(big) / double(n);
+  std::printf("[ frame    ] %s: half-resolution lighting vs full: mean relative error %.4f, %.3f%% of pixels beyond 50%%\n",
+              GetParam().backend.c_str(), mean, 100 * bigFraction);
+  EXPECT_LT(mean, 0.08);
+  EXPECT_LT(bigFraction, 0.04);
+}
+
 INSTANTIATE_TEST_SUITE_P(Frames, FrameTest, ::testing::ValuesIn(params()), paramName);
 
 }  // namespace
