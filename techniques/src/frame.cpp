@@ -261,14 +261,19 @@ Renderer::Renderer(rhi::Device& device, const Scene& scene, ResolvedTier tier, R
                 std::to_string(cam.farPlane) + " do not make a depth range");
   const float aspect = float(size.width) / float(size.height);
   const float fovY = glm::radians(cam.fovYDegrees);
-  const glm::mat4 view = glm::lookAt(cam.position, cam.target, glm::vec3(0, 1, 0));
+  const glm::vec3 forward = glm::normalize(cam.target - cam.position);
+  if (!std::isfinite(forward.x + forward.y + forward.z))
+    throw Error("scene \"" + scene.name + "\": the camera's position and target coincide");
+  // Straight up or down, +y cannot be the up vector: take north.
+  const glm::vec3 up = std::abs(forward.y) > 0.999f ? glm::vec3(0, 0, -1) : glm::vec3(0, 1, 0);
+  const glm::mat4 view = glm::lookAt(cam.position, cam.target, up);
   glm::mat4 proj = glm::perspectiveRH_ZO(fovY, aspect, cam.nearPlane, cam.farPlane);
   proj[1][1] = -proj[1][1];  // NDC y = -1 is the top row (the rhi's convention)
   FrameUniforms& u = ctx.uniforms;
   u.viewProj = proj * view;
   u.invViewProj = glm::inverse(u.viewProj);
   u.cameraPosition = glm::vec4(cam.position, 1);
-  u.cameraForward = glm::vec4(glm::normalize(cam.target - cam.position), 0);
+  u.cameraForward = glm::vec4(forward, 0);
   u.sunDirection = glm::vec4(sky_.sunDirection, 0);
   u.sunIlluminance = glm::vec4(sky_.sunIlluminance, 0);
   u.skyAmbient = glm::vec4(sky_.skyAmbient, 0);

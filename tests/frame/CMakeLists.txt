@@ -6,6 +6,7 @@ include(GoogleTest)
 add_executable(squall_frame_tests frame_test.cpp frame_graph_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
 target_link_libraries(squall_frame_tests PRIVATE squall::techniques squall::backends squall_conformance
                       OpenImageIO::OpenImageIO GTest::gtest_main)
+target_compile_definitions(squall_frame_tests PRIVATE SQUALL_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/techniques/data")
 set_property(DIRECTORY PROPERTY LABELS frame)
 foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
   gtest_discover_tests(squall_frame_tests TEST_PREFIX "frame." TEST_FILTER "*/${backend}_*"

@@ -105,6 +105,17 @@ class FrameTest : public ::testing::TestWithParam<Param> {};
 // What the scene's maths says: the camera looks along a street at 10:00 under a clear sky, so
 // the top rows are sky (blue over red, brighter than the street), the bottom rows are lit street,
 // every radiance is finite and non-negative, and the tier's passes are the ones scheduled.
+size_t nonFinite(const rhi::ImageData& hdr) {
+  size_t bad = 0;
+  for (size_t i = 0; i < hdr.bytes.size() / 2; ++i) {
+    uint16_t h;
+    std::memcpy(&h, hdr.bytes.data() + 2 * i, 2);
+    const float v = halfToFloat(h);
+    if (!std::isfinite(v) || v < 0) ++bad;
+  }
+  return bad;
+}
+
 TEST_P(FrameTest, DefaultSceneRenders) {
   auto d = device(GetParam().backend);
   const Frame f = renderTown(*d, GetParam().tier);
@@ -112,14 +123,7 @@ TEST_P(FrameTest, DefaultSceneRenders) {
   writePng(outputDir() / (GetParam().backend + "-" + GetParam().tier + ".png"), f.ldr);
 
   ASSERT_EQ(f.hdr.format, rhi::Format::RGBA16F);
-  size_t bad = 0;
-  for (size_t i = 0; i < f.hdr.bytes.size() / 2; ++i) {
-    uint16_t h;
-    std::memcpy(&h, f.hdr.bytes.data() + 2 * i, 2);
-    const float v = halfToFloat(h);
-    if (!std::isfinite(v) || v < 0) ++bad;
-  }
-  EXPECT_EQ(bad, 0u) << "radiance values that are NaN, infinite or negative";
+  EXPECT_EQ(nonFinite(f.hdr), 0u) << "radiance values that are NaN, infinite or negative";
 
   auto rowMean = [&](uint32_t y0, uint32_t y1, int c) {
     double s = 0;
@@ -183,6 +187,46 @@ TEST_P(FrameTest, AgreesWithVulkan) {
     writePng(dir / (stem + ".difference.png"), diff);
   }
   EXPECT_LE(fraction, kBudget) << failing << " pixels differ by more than " << kLevels << " levels";
+}
+
+// Hard cases of the view and the sun: looking straight down and straight up (the up vector of
+// a look-at is degenerate there), the sun on the horizon (grazing shadow projection, the
+// longest air mass), midnight (no shadow pass), a camera far outside the town looking back at
+// it (cascades far from the geometry). Every radiance must stay finite and non-negative.
+TEST_P(FrameTest, HardCasesStayFinite) {
+  auto d = device(GetParam().backend);
+  struct Case {
+    const char* what;
+    glm::vec3 position, target;
+    float hour;
+  };
+  const Camera c = town().camera;
+  const Case cases[] = {
+      {"straight down", c.position + glm::vec3(0, 30, 0), c.position, 10.0f},
+      {"straight up", c.position, c.position + glm::vec3(0, 50, 0), 12.0f},
+      {"sun on the horizon", c.position, c.target, 5.25f},
+      {"midnight", c.position, c.target, 0.0f},
+      {"far outside", glm::vec3(0, 300, 900), glm::vec3(0, 0, -100), 15.0f},
+  };
+  for (const Case& k : cases) {
+    Scene scene = town();
+    scene.camera.position = k.position;
+    scene.camera.target = k.target;
+    scene.timeOfDay = k.hour;
+    const Frame f = renderTown(*d, GetParam().tier, scene, {96, 54});
+    EXPECT_EQ(nonFinite(f.hdr), 0u) << k.what;
+  }
+  expectNoMessages(*d);
+}
+
+// A user scene: a glTF (node hierarchy, a base-colour texture with mips) through a scene file.
+TEST_P(FrameTest, GltfSceneRenders) {
+  auto d = device(GetParam().backend);
+  const Scene scene = loadScene(std::filesystem::path(SQUALL_TEST_DATA_DIR) / "scenes" / "hierarchy.toml");
+  ASSERT_FALSE(scene.textures.empty());
+  const Frame f = renderTown(*d, GetParam().tier, scene, {96, 54});
+  expectNoMessages(*d);
+  EXPECT_EQ(nonFinite(f.hdr), 0u);
 }
 
 // Speed against error: half-resolution lighting with the depth-aware upsample against the same
