@@ -13,6 +13,38 @@ bool sameDesc(const rhi::TextureDesc& a, const rhi::TextureDesc& b) {
 bool sameDesc(const rhi::BufferDesc& a, const rhi::BufferDesc& b) {
   return a.size == b.size && a.usage == b.usage && a.memory == b.memory;
 }
+uint64_t bytesOf(const rhi::TextureDesc& d) { return textureBytes(d); }
+uint64_t bytesOf(const rhi::BufferDesc& d) { return d.size; }
+
+// The index of a pool entry with this description that is free from pass `from` on (created if
+// there is none), marked busy until `until`.
+template <class Entry, class Desc, class Create>
+int64_t acquire(std::vector<Entry>& list, const Desc& desc, uint32_t from, uint32_t until, Create create) {
+  auto it = std::find_if(list.begin(), list.end(),
+                         [&](const Entry& e) { return e.busyUntil <= from && sameDesc(e.desc, desc); });
+  if (it == list.end()) it = list.insert(list.end(), Entry{.desc = desc, .handle = create(desc), .bytes = bytesOf(desc)});
+  it->busyUntil = until;
+  it->used = true;
+  return it - list.begin();
+}
+
+// Destroys the entries the latest compile did not use; returns each old index's new one (-1:
+// released).
+template <class Entry>
+std::vector<int64_t> releaseUnused(std::vector<Entry>& list, rhi::Device& device) {
+  std::vector<int64_t> index(list.size(), -1);
+  std::vector<Entry> kept;
+  for (size_t i = 0; i < list.size(); ++i) {
+    if (list[i].used) {
+      index[i] = int64_t(kept.size());
+      kept.push_back(list[i]);
+    } else {
+      device.destroy(list[i].handle);
+    }
+  }
+  list = std::move(kept);
+  return index;
+}
 
 }  // namespace
 
@@ -29,14 +61,14 @@ uint64_t textureBytes(const rhi::TextureDesc& d) {
 
 // ---------------------------------------------------------------------------------------------
 ResourcePool::~ResourcePool() {
-  for (auto& t : textures_) device_.destroy(t.texture);
-  for (auto& b : buffers_) device_.destroy(b.buffer);
+  for (auto& t : textures_) device_.destroy(t.handle);
+  for (auto& b : buffers_) device_.destroy(b.handle);
 }
 
 uint64_t ResourcePool::bytes() const {
   uint64_t sum = 0;
   for (const auto& t : textures_) sum += t.bytes;
-  for (const auto& b : buffers_) sum += b.desc.size;
+  for (const auto& b : buffers_) sum += b.bytes;
   return sum;
 }
 
@@ -204,60 +236,19 @@ void FrameGraph::compile(ResourcePool& pool) {
     Resource& r = resources_[id];
     const uint32_t until = r.output ? ~0u : r.lastUse + 1;
     if (r.isTexture) {
-      auto& list = pool.textures_;
-      auto it = std::find_if(list.begin(), list.end(), [&](const ResourcePool::TextureEntry& e) {
-        return e.busyUntil <= r.firstUse && sameDesc(e.desc, r.textureDesc);
-      });
-      if (it == list.end()) {
-        list.push_back({.desc = r.textureDesc,
-                        .texture = device.createTexture(r.textureDesc),
-                        .bytes = textureBytes(r.textureDesc)});
-        it = list.end() - 1;
-      }
-      it->busyUntil = until;
-      it->used = true;
-      r.physical = it - list.begin();
-      r.texture = it->texture;
+      r.physical = acquire(pool.textures_, r.textureDesc, r.firstUse, until,
+                           [&](const rhi::TextureDesc& d) { return device.createTexture(d); });
+      r.texture = pool.textures_[r.physical].handle;
     } else {
-      auto& list = pool.buffers_;
-      auto it = std::find_if(list.begin(), list.end(), [&](const ResourcePool::BufferEntry& e) {
-        return e.busyUntil <= r.firstUse && sameDesc(e.desc, r.bufferDesc);
-      });
-      if (it == list.end()) {
-        list.push_back({.desc = r.bufferDesc, .buffer = device.createBuffer(r.bufferDesc)});
-        it = list.end() - 1;
-      }
-      it->busyUntil = until;
-      it->used = true;
-      r.physical = it - list.begin();
-      r.buffer = it->buffer;
+      r.physical = acquire(pool.buffers_, r.bufferDesc, r.firstUse, until,
+                           [&](const rhi::BufferDesc& d) { return device.createBuffer(d); });
+      r.buffer = pool.buffers_[r.physical].handle;
     }
   }
 
   // Release what this frame did not use (a tier or scene change), renumbering what stays.
-  std::vector<int64_t> textureIndex(pool.textures_.size(), -1), bufferIndex(pool.buffers_.size(), -1);
-  {
-    std::vector<ResourcePool::TextureEntry> kept;
-    for (size_t i = 0; i < pool.textures_.size(); ++i) {
-      if (pool.textures_[i].used) {
-        textureIndex[i] = int64_t(kept.size());
-        kept.push_back(pool.textures_[i]);
-      } else {
-        device.destroy(pool.textures_[i].texture);
-      }
-    }
-    pool.textures_ = std::move(kept);
-    std::vector<ResourcePool::BufferEntry> keptBuffers;
-    for (size_t i = 0; i < pool.buffers_.size(); ++i) {
-      if (pool.buffers_[i].used) {
-        bufferIndex[i] = int64_t(keptBuffers.size());
-        keptBuffers.push_back(pool.buffers_[i]);
-      } else {
-        device.destroy(pool.buffers_[i].buffer);
-      }
-    }
-    pool.buffers_ = std::move(keptBuffers);
-  }
+  const auto textureIndex = releaseUnused(pool.textures_, device);
+  const auto bufferIndex = releaseUnused(pool.buffers_, device);
   for (auto& r : resources_)
     if (r.physical >= 0) r.physical = r.isTexture ? textureIndex[r.physical] : bufferIndex[r.physical];
 }

@@ -88,4 +88,10 @@ void fitCascades(FrameContext& ctx, const glm::mat4& view, float fovY, float asp
 
 bool inFrustum(const glm::mat4& viewProj, const glm::vec3& mn, const glm::vec3& mx);
 
+inline void drawMesh(rhi::CommandList& cmd, const GpuMesh& m) {
+  cmd.setVertexBuffer(0, m.vertices);
+  cmd.setIndexBuffer(m.indices, rhi::IndexType::Uint32);
+  cmd.drawIndexed(m.indexCount);
+}
+
 }  // namespace squall::techniques::passes

@@ -21,16 +21,13 @@ GBuffer addGBufferPass(FrameGraph& graph, FrameContext& ctx) {
       p.cmd.setUniforms("FrameUniforms", ctx.uniforms);
       for (const GpuDraw& d : ctx.draws) {
         if (!inFrustum(ctx.uniforms.viewProj, d.worldMin, d.worldMax)) continue;
-        const GpuMesh& m = ctx.meshes[d.mesh];
         const GpuMaterial& mat = ctx.materials[d.material];
         DrawConstants constants = mat.constants;
         constants.model = d.transform;
         p.cmd.pushConstants(constants);
         p.cmd.bindTexture("baseColorTexture", mat.baseColor, ctx.materialSampler);
         p.cmd.bindTexture("metallicRoughnessTexture", mat.metallicRoughness, ctx.materialSampler);
-        p.cmd.setVertexBuffer(0, m.vertices);
-        p.cmd.setIndexBuffer(m.indices, rhi::IndexType::Uint32);
-        p.cmd.drawIndexed(m.indexCount);
+        drawMesh(p.cmd, ctx.meshes[d.mesh]);
       }
       p.cmd.endRenderPass();
     };

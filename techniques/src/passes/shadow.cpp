@@ -23,11 +23,8 @@ GraphTexture addShadowPass(FrameGraph& graph, FrameContext& ctx) {
         const glm::mat4& lightViewProj = ctx.uniforms.cascadeViewProj[c];
         for (const GpuDraw& d : ctx.draws) {
           if (!inFrustum(lightViewProj, d.worldMin, d.worldMax)) continue;
-          const GpuMesh& m = ctx.meshes[d.mesh];
           p.cmd.pushConstants(lightViewProj * d.transform);
-          p.cmd.setVertexBuffer(0, m.vertices);
-          p.cmd.setIndexBuffer(m.indices, rhi::IndexType::Uint32);
-          p.cmd.drawIndexed(m.indexCount);
+          drawMesh(p.cmd, ctx.meshes[d.mesh]);
         }
         p.cmd.endRenderPass();
       }

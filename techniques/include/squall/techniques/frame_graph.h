@@ -88,22 +88,17 @@ class ResourcePool {
 
  private:
   friend class FrameGraph;
-  struct TextureEntry {
-    rhi::TextureDesc desc;
-    rhi::Texture texture;
+  template <class Desc, class Handle>
+  struct Entry {
+    Desc desc;
+    Handle handle;
     uint64_t bytes = 0;
     uint32_t busyUntil = 0;  // during a compile: the pass index after its current user's last
     bool used = false;       // by the latest compile (the others are released after it)
   };
-  struct BufferEntry {
-    rhi::BufferDesc desc;
-    rhi::Buffer buffer;
-    uint32_t busyUntil = 0;
-    bool used = false;
-  };
   rhi::Device& device_;
-  std::vector<TextureEntry> textures_;
-  std::vector<BufferEntry> buffers_;
+  std::vector<Entry<rhi::TextureDesc, rhi::Texture>> textures_;
+  std::vector<Entry<rhi::BufferDesc, rhi::Buffer>> buffers_;
 };
 
 uint64_t textureBytes(const rhi::TextureDesc& desc);
