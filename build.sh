@@ -57,10 +57,12 @@ case "$mode" in
     build build-asan -DSQUALL_SANITIZE=address,undefined -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=Debug
     # The validation layer and Mesa hold allocations past vkDestroyInstance; LeakSanitizer's
     # suppressions name those libraries (tests/keep_modules.cpp keeps them nameable), so what
-    # it reports is squall's own.
+    # it reports is squall's own. LeakSanitizer's own tracer now and then dies at exit
+    # ("Tracer caught signal 11", while llvmpipe's threads wind down) after a test has passed:
+    # a failed test gets one more run, and a real leak or error fails both.
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
       UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 SQUALL_REQUIRE_VALIDATION=1 \
-      ctest --test-dir build-asan --output-on-failure -j "$jobs"
+      ctest --test-dir build-asan --output-on-failure -j "$jobs" --repeat until-pass:2
     ;;
   *)
     echo "usage: ./build.sh run|test" >&2
