@@ -18,10 +18,28 @@ add_library(squall_cpu_runtime STATIC
 add_library(squall::cpu_runtime ALIAS squall_cpu_runtime)
 target_include_directories(squall_cpu_runtime PUBLIC runtime/include)
 target_link_libraries(squall_cpu_runtime PUBLIC squall::rhi)
+# The backend's hot code (runtime, rasterizer, translated shaders) is optimized in Debug builds
+# too: the sanitizer builds run every test on it. -O1 keeps it debuggable.
+set(SQUALL_CPU_DEBUG_OPT $<$<CONFIG:Debug>:-O1> CACHE INTERNAL "")
+target_compile_options(squall_cpu_runtime PRIVATE ${SQUALL_CPU_DEBUG_OPT})
 
 add_library(squall_backend_cpu STATIC
   src/cpu_driver.cpp
-  src/cpu_encoder.cpp)
+  src/cpu_encoder.cpp
+  src/cpu_raster.cpp)
 add_library(squall::backend_cpu ALIAS squall_backend_cpu)
 target_include_directories(squall_backend_cpu PUBLIC include PRIVATE src)
 target_link_libraries(squall_backend_cpu PUBLIC squall::rhi PRIVATE squall::cpu_runtime)
+target_compile_options(squall_backend_cpu PRIVATE ${SQUALL_CPU_DEBUG_OPT})
+
+# The backend's own tests: determinism over thread counts, its checks, the translator's output.
+if(SQUALL_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(squall_cpu_tests test/cpu_backend_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
+  target_link_libraries(squall_cpu_tests PRIVATE squall::backends squall::cpu_runtime squall::conformance
+                        squall_conformance_shaders GTest::gtest_main)
+  # Labels as a directory property: gtest_discover_tests' PROPERTIES loses list values.
+  set_property(DIRECTORY PROPERTY LABELS unit cpu)
+  gtest_discover_tests(squall_cpu_tests TEST_PREFIX "cpu-backend." DISCOVERY_TIMEOUT 60)
+endif()

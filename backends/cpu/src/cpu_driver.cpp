@@ -131,11 +131,30 @@ rhi::Capabilities capabilities() {
   using rhi::Format;
   rhi::Capabilities c;
   // What the backend executes today: compute (any workgroup size, shared memory, barriers,
-  // atomics on buffers and images), copies, fills and host access. Not yet: draws (no format is
-  // renderable, so no graphics case runs), geometry shaders, indirect commands, sampled
-  // textures, timestamps (their case needs render passes).
+  // atomics on buffers and images), draws of triangles (vertex + fragment), indirect commands,
+  // geometry shaders emitting triangle strips, sampling, copies, fills and host access. Not yet:
+  // rasterized lines and points, storage
+  // writes from vertex and fragment shaders.
   c.compute = true;
+  c.geometryShader = true;
   c.storageBuffers = true;
+  c.drawIndirect = true;
+  c.multiDrawIndirect = true;
+  c.drawIndirectFirstInstance = true;
+  c.indirectIndexOffset = true;
+  c.textureLayerRanges = true;
+  c.timestamps = true;
+  for (size_t f = 1; f < rhi::kFormatCount; ++f) {
+    const auto kind = rhi::formatInfo(Format(f)).kind;
+    c.formats[f] |= rhi::kFormatSampled;
+    if (kind != rhi::FormatKind::Uint && kind != rhi::FormatKind::Sint) c.formats[f] |= rhi::kFormatFilter;
+    if (kind == rhi::FormatKind::Depth) {
+      c.formats[f] |= rhi::kFormatDepthTarget;
+    } else {
+      c.formats[f] |= rhi::kFormatRenderTarget;
+      if (kind != rhi::FormatKind::Uint && kind != rhi::FormatKind::Sint) c.formats[f] |= rhi::kFormatBlend;
+    }
+  }
   for (Format f : {Format::R8Unorm, Format::RG8Unorm, Format::RGBA8Unorm, Format::R16F, Format::RG16F,
                    Format::RGBA16F, Format::R32F, Format::RG32F, Format::RGBA32F, Format::R32Uint,
                    Format::R32Sint, Format::RG32Uint, Format::RGBA32Uint})
@@ -160,9 +179,9 @@ rhi::Capabilities capabilities() {
   l.maxWorkgroupInvocations = 1024;
   l.maxWorkgroupCount = {65535, 65535, 65535};
   l.maxSharedMemory = 32768;
-  l.maxGeometryOutputVertices = 0;
+  l.maxGeometryOutputVertices = 256;
   l.maxViewportSize = 16384;
-  l.timestampPeriodNs = 0;
+  l.timestampPeriodNs = 1;
   return c;
 }
 
@@ -207,15 +226,29 @@ class CpuDriver final : public be::Driver {
                   "(squall_add_shader_library with SQUALL_CPU on)");
     }
     auto s = std::make_unique<CpuShader>();
-    s->module = m;
     s->reflection = reflection;
+    s->named = *m;
+    s->named.name = s->reflection.name.c_str();
     return s;
   }
-  std::unique_ptr<be::PipelineObject> createGraphicsPipeline(const rhi::GraphicsPipelineDesc& desc, be::ShaderObject*,
-                                                             be::ShaderObject*, be::ShaderObject*,
+  std::unique_ptr<be::PipelineObject> createGraphicsPipeline(const rhi::GraphicsPipelineDesc& desc, be::ShaderObject* vs,
+                                                             be::ShaderObject* gs, be::ShaderObject* fs,
                                                              std::span<const rhi::BindingInfo>, uint32_t) override {
-    // Not reached through the rhi today (no renderable format is claimed), but say so if it is.
-    throw Error("cpu backend: pipeline '" + desc.name + "': graphics pipelines are not implemented yet");
+    // Rasterized primitives are triangles only (lines and points are not yet): triangle
+    // topologies, or a geometry shader that outputs triangle strips.
+    const auto* g = static_cast<CpuShader*>(gs);
+    if (g && g->reflection.geometryOutput != rhi::GeometryOutput::TriangleStrip)
+      throw Error("cpu backend: pipeline '" + desc.name + "': geometry shader '" + g->reflection.name +
+                  "' outputs lines or points, which are not rasterized yet");
+    if (!g && desc.topology != rhi::Topology::Triangles && desc.topology != rhi::Topology::TriangleStrip)
+      throw Error("cpu backend: pipeline '" + desc.name + "': lines and points are not rasterized yet");
+    auto p = std::make_unique<CpuPipeline>();
+    p->vs = static_cast<CpuShader*>(vs);
+    p->fs = static_cast<CpuShader*>(fs);
+    p->gs = g;
+    p->desc = desc;
+    p->name = desc.name;
+    return p;
   }
   std::unique_ptr<be::PipelineObject> createComputePipeline(const rhi::ComputePipelineDesc& desc, be::ShaderObject* cs,
                                                             std::span<const rhi::BindingInfo>, uint32_t) override {

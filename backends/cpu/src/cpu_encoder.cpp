@@ -12,10 +12,6 @@ namespace {
 CpuBuffer& buf(be::BufferObject* b) { return *static_cast<CpuBuffer*>(b); }
 CpuTexture& tex(be::TextureObject* t) { return *static_cast<CpuTexture*>(t); }
 
-[[noreturn]] void notYet(const char* what) {
-  throw Error(std::string("cpu backend: ") + what + " is not implemented yet");
-}
-
 // Clears one mip/layer of a texture to a colour (float or integer by format).
 void clearSlice(CpuTexture& t, uint32_t mip, uint32_t layer, const std::array<float, 4>& c) {
   const TextureData& d = t.data;
@@ -54,7 +50,16 @@ void CpuEncoder::endTimedPass(uint32_t i) {
 }
 
 void CpuEncoder::beginRenderPass(const be::ResolvedRenderPass& pass) {
-  // Loads and clears only: draws are not executed yet.
+  draw_.width = pass.width;
+  draw_.height = pass.height;
+  draw_.viewport = {0, 0, float(pass.width), float(pass.height), 0, 1};
+  draw_.scissor = {0, 0, pass.width, pass.height};
+  draw_.colors.clear();
+  for (const auto& a : pass.colors) draw_.colors.push_back({a.texture ? &tex(a.texture) : nullptr, a.mip, a.layer});
+  draw_.depth = pass.depth.texture ? &tex(pass.depth.texture) : nullptr;
+  draw_.depthMip = pass.depth.mip;
+  draw_.depthLayer = pass.depth.layer;
+  draw_.depthFormat = pass.depth.texture ? tex(pass.depth.texture).data.format : rhi::Format::Undefined;
   for (const auto& a : pass.colors)
     if (a.load == rhi::LoadOp::Clear)
       commands_.push_back([t = &tex(a.texture), a] { clearSlice(*t, a.mip, a.layer, a.clear); });
@@ -63,11 +68,19 @@ void CpuEncoder::beginRenderPass(const be::ResolvedRenderPass& pass) {
 }
 void CpuEncoder::endRenderPass() {}
 
-void CpuEncoder::setPipeline(be::PipelineObject* pipeline) { pipeline_ = static_cast<CpuPipeline*>(pipeline); }
-void CpuEncoder::setViewport(const rhi::Viewport&) {}
-void CpuEncoder::setScissor(const rhi::Rect&) {}
-void CpuEncoder::setVertexBuffer(uint32_t, be::BufferObject*, uint64_t) {}
-void CpuEncoder::setIndexBuffer(be::BufferObject*, rhi::IndexType, uint64_t) {}
+void CpuEncoder::setPipeline(be::PipelineObject* pipeline) {
+  pipeline_ = static_cast<CpuPipeline*>(pipeline);
+  draw_.pipeline = pipeline_;
+}
+void CpuEncoder::setViewport(const rhi::Viewport& v) { draw_.viewport = v; }
+void CpuEncoder::setScissor(const rhi::Rect& r) { draw_.scissor = r; }
+void CpuEncoder::setVertexBuffer(uint32_t slot, be::BufferObject* buffer, uint64_t offset) {
+  if (slot >= draw_.vertexBuffers.size()) throw Error("cpu backend: vertex buffer slot " + std::to_string(slot));
+  draw_.vertexBuffers[slot] = {buffer ? &buf(buffer) : nullptr, offset};
+}
+void CpuEncoder::setIndexBuffer(be::BufferObject* buffer, rhi::IndexType type, uint64_t offset) {
+  draw_.indexBuffer = {buffer ? &buf(buffer) : nullptr, type, offset};
+}
 
 void CpuEncoder::setBindings(std::span<const be::ResolvedBinding> bindings) {
   Bindings& b = writableBindings();
@@ -98,10 +111,42 @@ void CpuEncoder::pushConstants(uint32_t offset, std::span<const std::byte> data)
   std::memcpy(b.pushData + offset, data.data(), data.size());
 }
 
-void CpuEncoder::draw(uint32_t, uint32_t, uint32_t, uint32_t) { notYet("drawing"); }
-void CpuEncoder::drawIndexed(uint32_t, uint32_t, uint32_t, int32_t, uint32_t) { notYet("drawing"); }
-void CpuEncoder::drawIndirect(be::BufferObject*, uint64_t, uint32_t, uint32_t) { notYet("drawing"); }
-void CpuEncoder::drawIndexedIndirect(be::BufferObject*, uint64_t, uint32_t, uint32_t) { notYet("drawing"); }
+std::shared_ptr<DrawState> CpuEncoder::drawState() {
+  auto s = std::make_shared<DrawState>(draw_);
+  s->bindings = bindings_;
+  bindingsShared_ = true;
+  return s;
+}
+
+void CpuEncoder::recordDraw(const DrawCall& call) {
+  commands_.push_back([this, s = drawState(), call] { runDraw(*s, call); });
+}
+
+void CpuEncoder::draw(uint32_t vertexCount, uint32_t instanceCount, uint32_t firstVertex, uint32_t firstInstance) {
+  recordDraw({false, vertexCount, instanceCount, firstVertex, firstInstance, 0});
+}
+void CpuEncoder::drawIndexed(uint32_t indexCount, uint32_t instanceCount, uint32_t firstIndex, int32_t vertexOffset,
+                             uint32_t firstInstance) {
+  recordDraw({true, indexCount, instanceCount, firstIndex, firstInstance, vertexOffset});
+}
+void CpuEncoder::drawIndirect(be::BufferObject* args, uint64_t offset, uint32_t drawCount, uint32_t stride) {
+  commands_.push_back([this, s = drawState(), a = &buf(args), offset, drawCount, stride] {
+    for (uint32_t i = 0; i < drawCount; ++i) {
+      rhi::DrawIndirectArgs d;
+      std::memcpy(&d, a->memory.data() + offset + uint64_t(i) * stride, sizeof d);
+      runDraw(*s, {false, d.vertexCount, d.instanceCount, d.firstVertex, d.firstInstance, 0});
+    }
+  });
+}
+void CpuEncoder::drawIndexedIndirect(be::BufferObject* args, uint64_t offset, uint32_t drawCount, uint32_t stride) {
+  commands_.push_back([this, s = drawState(), a = &buf(args), offset, drawCount, stride] {
+    for (uint32_t i = 0; i < drawCount; ++i) {
+      rhi::DrawIndexedIndirectArgs d;
+      std::memcpy(&d, a->memory.data() + offset + uint64_t(i) * stride, sizeof d);
+      runDraw(*s, {true, d.indexCount, d.instanceCount, d.firstIndex, d.firstInstance, d.vertexOffset});
+    }
+  });
+}
 
 void CpuEncoder::runDispatch(const CpuPipeline& p, const std::shared_ptr<Bindings>& b, glm::uvec3 groups) {
   const uint32_t total = groups.x * groups.y * groups.z;

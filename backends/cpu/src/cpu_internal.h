@@ -4,6 +4,7 @@
 #include <squall/cpu/execution.h>
 #include <squall/rhi/driver.h>
 
+#include <array>
 #include <condition_variable>
 #include <functional>
 #include <memory>
@@ -49,14 +50,53 @@ struct CpuSampler final : be::SamplerObject {
 };
 
 struct CpuShader final : be::ShaderObject {
-  const ShaderModule* module = nullptr;
+  // The registered module, named as this shader (identical SPIR-V shares one translation).
+  ShaderModule named{};
+  const ShaderModule* module = &named;
   rhi::ShaderReflection reflection;
 };
 
 struct CpuPipeline final : be::PipelineObject {
   bool compute = false;
   const CpuShader* cs = nullptr;
+  const CpuShader* vs = nullptr;
+  const CpuShader* fs = nullptr;
+  const CpuShader* gs = nullptr;
+  rhi::GraphicsPipelineDesc desc;
   std::string name;
+};
+
+// What a draw needs, captured when it is recorded.
+struct DrawState {
+  const CpuPipeline* pipeline = nullptr;
+  std::shared_ptr<Bindings> bindings;
+  struct VertexBuffer {
+    CpuBuffer* buffer = nullptr;
+    uint64_t offset = 0;
+  };
+  std::array<VertexBuffer, 16> vertexBuffers{};
+  struct IndexBuffer {
+    CpuBuffer* buffer = nullptr;
+    rhi::IndexType type = rhi::IndexType::Uint32;
+    uint64_t offset = 0;
+  } indexBuffer;
+  rhi::Viewport viewport;
+  rhi::Rect scissor;
+  uint32_t width = 0, height = 0;
+  struct Target {
+    CpuTexture* texture = nullptr;
+    uint32_t mip = 0, layer = 0;
+  };
+  std::vector<Target> colors;
+  CpuTexture* depth = nullptr;
+  uint32_t depthMip = 0, depthLayer = 0;
+  rhi::Format depthFormat = rhi::Format::Undefined;
+};
+
+struct DrawCall {
+  bool indexed = false;
+  uint32_t count = 0, instanceCount = 1, first = 0, firstInstance = 0;
+  int32_t vertexOffset = 0;
 };
 
 // Workers that run a range of independent items (workgroups) in parallel. Items are split in
@@ -123,6 +163,9 @@ class CpuEncoder final : public be::Encoder {
 
  private:
   void runDispatch(const CpuPipeline& p, const std::shared_ptr<Bindings>& b, glm::uvec3 groups);
+  void runDraw(const DrawState& s, const DrawCall& call);  // cpu_raster.cpp
+  void recordDraw(const DrawCall& call);
+  std::shared_ptr<DrawState> drawState();
   Device& device_;
   std::vector<std::function<void()>> commands_;
   std::vector<uint64_t> timestamps_;
@@ -130,6 +173,8 @@ class CpuEncoder final : public be::Encoder {
   CpuPipeline* pipeline_ = nullptr;
   std::shared_ptr<Bindings> bindings_ = std::make_shared<Bindings>();
   bool bindingsShared_ = false;  // a recorded command holds bindings_: copy before changing it
+  DrawState draw_;               // vertex/index buffers, viewport, scissor, targets
+  std::shared_ptr<DrawState> drawShared_;  // draw_ as last captured (null: changed since)
   Bindings& writableBindings();
 };
 

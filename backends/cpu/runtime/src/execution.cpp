@@ -1,4 +1,9 @@
-// Diagnostics, the thread-local execution state, and lockstep fibers (ucontext).
+// Diagnostics, the thread-local execution state, and lockstep fibers.
+//
+// Fibers switch with a few instructions on x86-64 (squall_cpu_switch below: callee-saved
+// registers, the stack pointer, MXCSR and the x87 control word), and with ucontext elsewhere.
+// glibc's swapcontext also saves the signal mask, a system call per switch: a quad's texture()
+// switches 8 times, which made derivative-heavy passes several times slower.
 #include <squall/cpu/execution.h>
 
 #include <sys/mman.h>
@@ -49,6 +54,7 @@ struct ThreadState {
   const char* invocationKind = "invocation";
   glm::ivec3 invocation{0};
   bool reportedOutOfBounds = false;
+  bool helper = false;
   Lockstep* lockstep = nullptr;
   std::vector<std::byte> exchange;
 };
@@ -75,9 +81,10 @@ ExecutionScope::~ExecutionScope() {
   tl.diagnostics = nullptr;
 }
 
-void setInvocation(const char* kind, glm::ivec3 id) {
+void setInvocation(const char* kind, glm::ivec3 id, bool helper) {
   tl.invocationKind = kind;
   tl.invocation = id;
+  tl.helper = helper;
 }
 
 namespace detail {
@@ -91,7 +98,7 @@ size_t boundBytesFrom(const void* p) {
 }
 
 void reportOutOfBounds(const char* what, const void* base, size_t index, size_t count) {
-  if (!tl.diagnostics || !tl.diagnostics->enabled || tl.reportedOutOfBounds) return;
+  if (!tl.diagnostics || !tl.diagnostics->enabled || tl.reportedOutOfBounds || tl.helper) return;
   tl.reportedOutOfBounds = true;  // one report per shader and thread per command: the first
   std::string resource = "a shader-local array";
   if (tl.bindings) {
@@ -145,9 +152,57 @@ struct Stack {
 
 enum class FiberState : uint8_t { Ready, AtBarrier, Done };
 
+#if defined(__x86_64__)
+#define SQUALL_ASM_FIBERS 1
+// squall_cpu_switch(&from, to): saves the caller's context on its stack and its stack pointer in
+// *from, then resumes the context whose stack pointer is `to`.
+extern "C" void squall_cpu_switch(void** from, void* to);
+asm(R"(
+  .text
+  .globl squall_cpu_switch
+  .type squall_cpu_switch, @function
+squall_cpu_switch:
+  pushq %rbp
+  pushq %rbx
+  pushq %r12
+  pushq %r13
+  pushq %r14
+  pushq %r15
+  subq $8, %rsp
+  stmxcsr (%rsp)
+  fnstcw 4(%rsp)
+  movq %rsp, (%rdi)
+  movq %rsi, %rsp
+  ldmxcsr (%rsp)
+  fldcw 4(%rsp)
+  addq $8, %rsp
+  popq %r15
+  popq %r14
+  popq %r13
+  popq %r12
+  popq %rbx
+  popq %rbp
+  ret
+  .size squall_cpu_switch, .-squall_cpu_switch
+  .section .note.GNU-stack,"",@progbits
+  .text
+)");
+struct Context {
+  void* sp = nullptr;
+};
+#else
+struct Context {
+  ucontext_t uc{};
+};
+#endif
+
 struct Fiber {
-  ucontext_t context{};
+  Context context;
   FiberState state = FiberState::Ready;
+  // The invocation the fiber runs, for diagnostics (the thread's label is the running fiber's).
+  const char* kind = nullptr;
+  glm::ivec3 id{0};
+  bool helper = false;
 #if defined(SQUALL_ASAN_FIBERS)
   void* fakeStack = nullptr;
 #endif
@@ -159,7 +214,7 @@ struct Fiber {
 }  // namespace
 
 struct Lockstep {
-  ucontext_t scheduler{};
+  Context scheduler;
   std::vector<Fiber> fibers;
   uint32_t current = 0;
   void (*body)(void*, uint32_t) = nullptr;
@@ -179,13 +234,20 @@ struct Lockstep {
   __attribute__((noinline)) void yield(bool finished) {
     Fiber& f = fibers[current];
     (void)finished;
+    f.kind = tl.invocationKind;
+    f.id = tl.invocation;
+    f.helper = tl.helper;
 #if defined(SQUALL_ASAN_FIBERS)
     __sanitizer_start_switch_fiber(finished ? nullptr : &f.fakeStack, schedulerStack, schedulerStackSize);
 #endif
 #if defined(SQUALL_TSAN_FIBERS)
     __tsan_switch_to_fiber(schedulerTsan, 0);
 #endif
-    swapcontext(&f.context, &scheduler);
+#if defined(SQUALL_ASM_FIBERS)
+    squall_cpu_switch(&f.context.sp, scheduler.sp);
+#else
+    swapcontext(&f.context.uc, &scheduler.uc);
+#endif
 #if defined(SQUALL_ASAN_FIBERS)
     __sanitizer_finish_switch_fiber(f.fakeStack, &schedulerStack, &schedulerStackSize);
 #endif
@@ -195,6 +257,7 @@ struct Lockstep {
   __attribute__((noinline)) void resume(uint32_t i, std::vector<std::unique_ptr<Stack>>& stacks) {
     current = i;
     Fiber& f = fibers[i];
+    if (f.kind) setInvocation(f.kind, f.id, f.helper);
 #if defined(SQUALL_ASAN_FIBERS)
     __sanitizer_start_switch_fiber(&schedulerFake, stacks[i]->base, kStackBytes);
 #else
@@ -203,7 +266,11 @@ struct Lockstep {
 #if defined(SQUALL_TSAN_FIBERS)
     __tsan_switch_to_fiber(f.tsan, 0);
 #endif
-    swapcontext(&scheduler, &f.context);
+#if defined(SQUALL_ASM_FIBERS)
+    squall_cpu_switch(&scheduler.sp, f.context.sp);
+#else
+    swapcontext(&scheduler.uc, &f.context.uc);
+#endif
 #if defined(SQUALL_ASAN_FIBERS)
     __sanitizer_finish_switch_fiber(schedulerFake, nullptr, nullptr);
 #endif
@@ -231,11 +298,28 @@ void fiberEntry() {
 
 // Out of line: getcontext returns twice (see Lockstep::yield).
 __attribute__((noinline)) void prepareFiber(Fiber& f, Stack& stack) {
-  getcontext(&f.context);
-  f.context.uc_stack.ss_sp = stack.base;
-  f.context.uc_stack.ss_size = kStackBytes;
-  f.context.uc_link = nullptr;
-  makecontext(&f.context, fiberEntry, 0);
+#if defined(SQUALL_ASM_FIBERS)
+  // The new stack as squall_cpu_switch leaves one: its restore area (MXCSR and x87 control word
+  // as the caller has them, six zeroed registers), then fiberEntry as the return address, above
+  // it a null "return address" so that fiberEntry starts with the stack aligned as after a call.
+  auto* top = reinterpret_cast<uint64_t*>(static_cast<std::byte*>(stack.base) + kStackBytes);
+  uint64_t* sp = top - 9;
+  std::memset(sp, 0, 9 * sizeof(uint64_t));
+  uint32_t mxcsr;
+  uint16_t fpucw;
+  asm volatile("stmxcsr %0" : "=m"(mxcsr));
+  asm volatile("fnstcw %0" : "=m"(fpucw));
+  std::memcpy(sp, &mxcsr, 4);
+  std::memcpy(reinterpret_cast<std::byte*>(sp) + 4, &fpucw, 2);
+  sp[7] = reinterpret_cast<uint64_t>(&fiberEntry);
+  f.context.sp = sp;
+#else
+  getcontext(&f.context.uc);
+  f.context.uc.uc_stack.ss_sp = stack.base;
+  f.context.uc.uc_stack.ss_size = kStackBytes;
+  f.context.uc.uc_link = nullptr;
+  makecontext(&f.context.uc, fiberEntry, 0);
+#endif
 #if defined(SQUALL_TSAN_FIBERS)
   f.tsan = __tsan_create_fiber(0);
 #endif
@@ -245,7 +329,7 @@ __attribute__((noinline)) void prepareFiber(Fiber& f, Stack& stack) {
 
 uint32_t lockstepIndex() { return tl.lockstep ? tl.lockstep->current : 0; }
 
-void runLockstep(uint32_t count, void (*body)(void*, uint32_t), void* context) {
+void runLockstep(uint32_t count, void (*body)(void*, uint32_t), void* context, bool reportDivergence) {
   if (tl.lockstep) throw Error("cpu backend: nested lockstep groups");
   Lockstep g;
   g.body = body;
@@ -264,7 +348,7 @@ void runLockstep(uint32_t count, void (*body)(void*, uint32_t), void* context) {
       (g.fibers[i].state == FiberState::Done ? done : waiting) += 1;
     }
     if (waiting == 0) break;
-    if (done > 0 && tl.diagnostics && tl.diagnostics->enabled)
+    if (done > 0 && reportDivergence && tl.diagnostics && tl.diagnostics->enabled)
       tl.diagnostics->report("squall-cpu-barrier: shader '" + std::string(tl.module ? tl.module->name : "?") + "': " +
                              std::to_string(waiting) + " of " + std::to_string(count) +
                              " invocations wait at a barrier that the others returned without reaching "
@@ -367,9 +451,19 @@ void runWorkgroups(const ShaderModule& m, const Bindings& bindings, glm::uvec3 g
 
 }  // namespace squall::cpu
 
-namespace squall::cpu::detail {
-// Geometry shaders are not executed yet (the backend does not claim them); a translated
-// geometry shader links against these.
-void emitVertex() { throw Error("cpu backend: geometry shaders are not executed yet"); }
-void endPrimitive() { throw Error("cpu backend: geometry shaders are not executed yet"); }
-}  // namespace squall::cpu::detail
+namespace squall::cpu {
+namespace {
+thread_local const GeometrySink* tlSink = nullptr;
+}
+void setGeometrySink(const GeometrySink* sink) { tlSink = sink; }
+namespace detail {
+void emitVertex() {
+  if (!tlSink) throw Error("cpu backend: EmitVertex() outside a geometry shader");
+  tlSink->emit(tlSink->context);
+}
+void endPrimitive() {
+  if (!tlSink) throw Error("cpu backend: EndPrimitive() outside a geometry shader");
+  tlSink->end(tlSink->context);
+}
+}  // namespace detail
+}  // namespace squall::cpu

@@ -4,6 +4,7 @@
 #include <squall/cpu/shader.h>
 
 #include <cmath>
+#include <string>
 
 namespace squall::cpu::detail {
 
@@ -157,8 +158,9 @@ std::byte* imageTexel(const TextureBinding& b, glm::ivec3 c, const char* op) {
   const uint32_t layers = t.type == rhi::TextureType::Tex3D ? t.mipDepth(m) : b.layerCount;
   if (c.x < 0 || c.y < 0 || uint32_t(c.x) >= t.mipWidth(m) || uint32_t(c.y) >= t.mipHeight(m) ||
       (layered && (c.z < 0 || uint32_t(c.z) >= layers))) {
-    reportOutOfBounds(op, b.texture, size_t(c.x) + size_t(c.y) * t.mipWidth(m),
-                      size_t(t.mipWidth(m)) * t.mipHeight(m));
+    reportOutOfBounds((std::string(op) + " (x + y * width + layer * width * height)").c_str(), b.texture,
+                      size_t(c.x) + size_t(c.y) * t.mipWidth(m) + size_t(c.z) * t.mipWidth(m) * t.mipHeight(m),
+                      size_t(t.mipWidth(m)) * t.mipHeight(m) * (layered ? layers : 1));
     return nullptr;
   }
   const uint32_t layer = t.type == rhi::TextureType::Tex3D ? uint32_t(c.z) : b.baseLayer + (layered ? uint32_t(c.z) : 0);

@@ -39,15 +39,27 @@ class ExecutionScope {
   ExecutionScope& operator=(const ExecutionScope&) = delete;
 };
 
-// Names the current invocation in diagnostics, e.g. ("global invocation", (70, 0, 0)).
-void setInvocation(const char* kind, glm::ivec3 id);
+// Names the current invocation in diagnostics, e.g. ("global invocation", (70, 0, 0)). A helper
+// invocation (a quad's lane outside the primitive, run for derivatives only) reports nothing:
+// its accesses are not the program's.
+void setInvocation(const char* kind, glm::ivec3 id, bool helper = false);
 
 // Runs body(context, i) for i in [0, count) as fibers in lockstep (see above): a call of
 // detail::barrier() inside body suspends the fiber until every live fiber of the group has
-// called it (or returned; a barrier some invocations never reach is reported).
-void runLockstep(uint32_t count, void (*body)(void* context, uint32_t index), void* context);
+// called it (or returned; with reportDivergence, a barrier some invocations never reach is
+// reported: it is for compute, not for quads, whose discarded lanes leave early).
+void runLockstep(uint32_t count, void (*body)(void* context, uint32_t index), void* context,
+                 bool reportDivergence = true);
 // The index of the calling fiber in its lockstep group.
 uint32_t lockstepIndex();
+
+// Where a geometry shader's EmitVertex()/EndPrimitive() go on the calling thread (null: none).
+struct GeometrySink {
+  void (*emit)(void* context) = nullptr;
+  void (*end)(void* context) = nullptr;
+  void* context = nullptr;
+};
+void setGeometrySink(const GeometrySink* sink);
 
 // Compute: runs workgroups [first, first + count) (linear, x fastest) of a dispatch of
 // `groups` workgroups.

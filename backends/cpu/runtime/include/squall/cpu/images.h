@@ -152,7 +152,10 @@ glm::vec<4, T> texelFetch(const Sampler<T, K, S>& s, const C& coord, int32_t lod
   const uint32_t layers = K == rhi::TextureType::Tex2DArray ? b.baseLayer + b.layerCount : t.mipLayers(m);
   if (lod < 0 || uint32_t(lod) >= b.mipCount || c.x < 0 || c.y < 0 || uint32_t(c.x) >= t.mipWidth(m) ||
       uint32_t(c.y) >= t.mipHeight(m) || (K != rhi::TextureType::Tex2D && (c.z < 0 || layer >= layers))) {
-    detail::reportOutOfBounds("texelFetch", b.texture, size_t(c.x), t.mipWidth(m));
+    detail::reportOutOfBounds("texelFetch (x + y * width + layer * width * height)", b.texture,
+                              size_t(c.x) + size_t(c.y) * t.mipWidth(m) +
+                                  size_t(c.z) * t.mipWidth(m) * t.mipHeight(m),
+                              size_t(t.mipWidth(m)) * t.mipHeight(m) * (K == rhi::TextureType::Tex2D ? 1 : layers));
     return glm::vec<4, T>(0);
   }
   const std::byte* p = t.texel(m, layer, uint32_t(c.x), uint32_t(c.y));

@@ -1,0 +1,175 @@
+// The CPU backend's own tests: determinism over thread counts, its checks (out-of-bounds
+// reports, unknown shaders), lockstep barriers on workgroups larger than a quad, and pins on
+// what the translator emits for SPIRV-Cross's C++ backend.
+#include <squall/backends.h>
+#include <squall/conformance.h>
+#include <squall/cpu/shader.h>
+#include <squall/rhi/device.h>
+#include <squall/shaders.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <algorithm>
+#include <random>
+#include <set>
+
+SQUALL_DECLARE_SHADER_LIBRARY(squall_conformance_shaders)
+
+namespace squall::rhi {
+namespace {
+
+std::unique_ptr<Device> cpuDevice(uint32_t threads) {
+  const std::string n = std::to_string(threads);
+  setenv("SQUALL_CPU_THREADS", n.c_str(), 1);
+  auto d = createDevice({.backend = "cpu", .validation = true});
+  unsetenv("SQUALL_CPU_THREADS");
+  return d;
+}
+
+Shader shader(Device& d, const char* name) {
+  return d.createShader(shaders::find(shaders::squall_conformance_shaders(), name).spirv(), name);
+}
+
+// 600 overlapping, alpha-blended, depth-tested triangles over a 200x120 target (many tiles),
+// with a second, additive pass: the order of blending per pixel is what threads could break.
+std::pair<ImageData, ImageData> renderScene(Device& d) {
+  struct V {
+    float p[4], c[4];
+  };
+  std::mt19937 rng(1234);
+  std::uniform_real_distribution<float> u(-1.2f, 1.2f), c(0.0f, 1.0f);
+  std::vector<V> verts;
+  for (int t = 0; t < 600; ++t) {
+    const float cx = u(rng), cy = u(rng), z = c(rng), w = 0.5f + c(rng);
+    const float col[4] = {c(rng), c(rng), c(rng), 0.2f + 0.8f * c(rng)};
+    for (int k = 0; k < 3; ++k)
+      verts.push_back({{(cx + 0.4f * u(rng)) * w, (cy + 0.4f * u(rng)) * w, z * w, w}, {col[0], col[1], col[2], col[3]}});
+  }
+  Buffer vb = d.createBuffer({.size = verts.size() * sizeof(V), .usage = kBufferVertex, .name = "scene"}, bytesOf(verts));
+  Texture color = d.createTexture({.format = Format::RGBA16F, .width = 200, .height = 120,
+                                   .usage = kTextureRenderTarget | kTextureSampled, .name = "scene-color"});
+  Texture depth = d.createTexture(
+      {.format = Format::D32F, .width = 200, .height = 120, .usage = kTextureRenderTarget, .name = "scene-depth"});
+  const VertexLayout layout{.buffers = {{.stride = sizeof(V)}},
+                            .attributes = {{.location = 0, .format = VertexFormat::Float4, .offset = 0},
+                                           {.location = 1, .format = VertexFormat::Float4, .offset = 16}}};
+  BlendState alpha{.enabled = true, .srcColor = BlendFactor::SrcAlpha, .dstColor = BlendFactor::OneMinusSrcAlpha};
+  Pipeline p = d.createPipeline(GraphicsPipelineDesc{
+      .vertex = shader(d, "pos_color.vert"),
+      .fragment = shader(d, "color.frag"),
+      .vertexLayout = layout,
+      .colorTargets = {{.format = Format::RGBA16F, .blend = alpha}},
+      .depth = {.format = Format::D32F, .test = true, .write = false, .compare = CompareOp::Less},
+      .name = "scene"});
+  CommandList cmd = d.commands("scene");
+  cmd.beginRenderPass({.name = "scene", .colors = {{.texture = color, .clear = {0.1f, 0.2f, 0.3f, 1}}},
+                       .depth = {.texture = depth, .clear = 0.9f}});
+  cmd.setPipeline(p);
+  cmd.setVertexBuffer(0, vb);
+  cmd.draw(uint32_t(verts.size()));
+  cmd.endRenderPass();
+  d.submit(std::move(cmd));
+  return {d.readTexture(color), d.readTexture(depth)};
+}
+
+TEST(CpuBackend, RendersTheSameBitsForAnyThreadCount) {
+  auto one = cpuDevice(1);
+  const auto reference = renderScene(*one);
+  for (uint32_t threads : {2u, 3u, 8u}) {
+    auto many = cpuDevice(threads);
+    const auto other = renderScene(*many);
+    EXPECT_EQ(reference.first.bytes, other.first.bytes) << "colour differs with " << threads << " threads";
+    EXPECT_EQ(reference.second.bytes, other.second.bytes) << "depth differs with " << threads << " threads";
+    EXPECT_TRUE(many->takeMessages().empty());
+  }
+  EXPECT_TRUE(one->takeMessages().empty());
+}
+
+// Every conformance case, on 1 and 4 threads: every output bit-identical. Excluded: the
+// atomic append (its values land in the order the atomics ran: documented as the one
+// thread-order dependence) and timestamps (time).
+TEST(CpuBackend, ConformanceOutputsAreTheSameForAnyThreadCount) {
+  auto one = cpuDevice(1);
+  auto four = cpuDevice(4);
+  const std::set<std::string> orderDependent = {"compute_atomic_append", "timestamps_monotonic"};
+  for (const auto& c : conformance::cases()) {
+    if (orderDependent.count(c.name)) continue;
+    const auto a = conformance::runCase(c, *one, {});
+    const auto b = conformance::runCase(c, *four, {});
+    ASSERT_EQ(a.status, b.status) << c.name;
+    ASSERT_EQ(a.outputs.size(), b.outputs.size()) << c.name;
+    for (size_t i = 0; i < a.outputs.size(); ++i) {
+      EXPECT_EQ(a.outputs[i].image.bytes, b.outputs[i].image.bytes) << c.name << ": " << a.outputs[i].what;
+      EXPECT_EQ(a.outputs[i].bytes, b.outputs[i].bytes) << c.name << ": " << a.outputs[i].what;
+    }
+  }
+}
+
+// An index past the end of a storage buffer: the write is discarded (the buffer's neighbours
+// keep their bytes) and the device reports it, naming the shader, the invocation and the buffer.
+TEST(CpuBackend, OutOfBoundsStoresAreDiscardedAndReported) {
+  auto d = cpuDevice(2);
+  // storage_buffer.comp writes values[i] for i < pc.count: a count past the buffer's end.
+  Buffer out = d->createBuffer({.size = 16 * 8, .usage = kBufferStorage, .name = "too-small"});
+  Pipeline p = d->createPipeline(ComputePipelineDesc{.compute = shader(*d, "storage_buffer.comp"), .name = "oob"});
+  CommandList cmd = d->commands("oob");
+  cmd.setPipeline(p);
+  cmd.bindBuffer("Output", out);
+  cmd.pushConstants(uint32_t(64));
+  cmd.dispatch(1, 1, 1);
+  d->submit(std::move(cmd));
+  const auto words = d->readBuffer(out, 0, 16 * 8);
+  uint32_t first[2];
+  std::memcpy(first, words.data(), 8);
+  EXPECT_EQ(first[0], 7u);
+  EXPECT_EQ(first[1], 63u);
+  const auto messages = d->takeMessages();
+  ASSERT_FALSE(messages.empty());
+  EXPECT_NE(messages[0].find("squall-cpu-out-of-bounds"), std::string::npos) << messages[0];
+  EXPECT_NE(messages[0].find("storage_buffer.comp"), std::string::npos) << messages[0];
+  EXPECT_NE(messages[0].find("too-small"), std::string::npos) << messages[0];
+  EXPECT_NE(messages[0].find("global invocation (16, 0, 0)"), std::string::npos) << messages[0];
+}
+
+// SPIR-V with no translation compiled in: a clear error naming the shader.
+TEST(CpuBackend, AModuleWithoutNativeCodeIsAnErrorNamingIt) {
+  auto d = cpuDevice(1);
+  auto words = shaders::find(shaders::squall_conformance_shaders(), "storage_buffer.comp").spirv();
+  std::vector<uint32_t> changed(words.begin(), words.end());
+  changed[3] += 1;  // a larger id bound: still valid, but a module nobody translated
+  try {
+    d->createShader(changed, "hand-made.comp");
+    FAIL() << "createShader accepted a module with no native code";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("hand-made.comp"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no native code"), std::string::npos) << e.what();
+  }
+}
+
+// The translator's output as the runtime relies on it (SPIRV-Cross's C++ backend is little
+// maintained upstream: these pin the facts of its output that matter).
+TEST(CpuBackend, TranslatedModulesDescribeThemselves) {
+  const auto& lib = shaders::squall_conformance_shaders();
+  for (const auto& e : lib) {
+    const cpu::ShaderModule* m = cpu::findModule(e.words, e.wordCount);
+    ASSERT_NE(m, nullptr) << e.name << " has no translation registered";
+    // Identical SPIR-V (points.vert is pos_color.vert's twin) shares one translation.
+    if (std::string(m->name) != e.name) {
+      const auto& twin = shaders::find(lib, m->name);
+      EXPECT_TRUE(twin.wordCount == e.wordCount && std::equal(e.words, e.words + e.wordCount, twin.words)) << e.name;
+    }
+  }
+  const auto* sb = cpu::findModule(shaders::find(lib, "storage_buffer.comp").words,
+                                   shaders::find(lib, "storage_buffer.comp").wordCount);
+  EXPECT_TRUE(sb->usesBarrier);  // barrier() -> lockstep fibers
+  EXPECT_EQ(sb->workgroupSize, (std::array<uint32_t, 3>{64, 1, 1}));
+  EXPECT_EQ(sb->sharedBytes, 64u * 4u);
+  const auto* lod = cpu::findModule(shaders::find(lib, "sample_fullscreen.frag").words,
+                                    shaders::find(lib, "sample_fullscreen.frag").wordCount);
+  EXPECT_TRUE(lod->usesDerivatives);  // implicit-LOD texture() -> 2x2 quads in lockstep
+}
+
+}  // namespace
+}  // namespace squall::rhi
