@@ -15,6 +15,7 @@ struct RenderArgs {
   std::string tier = "next-gen";
   std::string scene;  // empty: the built-in town
   double time = -1;   // -1: the scene's
+  double rain = -1;   // -1: the scene's weather
   std::string size = "1280x720";
   std::string out = "out/frame.png";
   int frames = 1;
@@ -31,10 +32,12 @@ struct BenchArgs {
   std::vector<std::string> backends, tiers;  // empty: all built in
   std::string scene;
   double time = -1;
+  double rain = -1;
   std::string size = "1280x720";
   int frames = 10;
   std::vector<std::string> sets;
   std::string json;
+  std::vector<uint32_t> rainDrawCounts;  // non-empty: compare the rain draw paths at these counts
 };
 int bench(const BenchArgs& args);
 

@@ -17,7 +17,7 @@ techniques::RenderSize parseSize(const std::string& text) {
   return {w, h};
 }
 
-techniques::Scene makeScene(const std::string& path, double time) {
+techniques::Scene makeScene(const std::string& path, double time, double rain) {
   techniques::Scene scene = path.empty() ? techniques::defaultScene() : techniques::loadScene(path);
   if (time != -1) {  // -1: not given
     if (!(time >= 0 && time <= 24)) {
@@ -26,6 +26,14 @@ techniques::Scene makeScene(const std::string& path, double time) {
       throw Error(std::string("--time ") + text + " is outside [0, 24] hours");
     }
     scene.timeOfDay = float(time);
+  }
+  if (rain != -1) {
+    if (!(rain >= 0 && rain <= 1)) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%g", rain);
+      throw Error(std::string("--rain ") + text + " is outside [0, 1]");
+    }
+    scene.weather.rain = float(rain);
   }
   return scene;
 }

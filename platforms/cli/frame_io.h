@@ -16,8 +16,8 @@ namespace squall::cli {
 techniques::RenderSize parseSize(const std::string& text);
 
 // The scene: the built-in town when path is empty, else the file; a time given on the command
-// line (anything but -1, which means not given) replaces the scene's.
-techniques::Scene makeScene(const std::string& path, double time);
+// line (anything but -1, which means not given) replaces the scene's; so does a rain intensity.
+techniques::Scene makeScene(const std::string& path, double time, double rain = -1);
 
 std::unique_ptr<rhi::Device> makeDevice(const std::string& backend, const std::string& platform, bool validation);
 

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   render->add_option("--tier", r.tier, "A built-in tier (squall tiers) or a tier file")->capture_default_str();
   render->add_option("--scene", r.scene, "A scene file (.toml) or a glTF (.gltf, .glb)");
   render->add_option("--time", r.time, "Hour of the day, 0-24 (default: the scene's)");
+  render->add_option("--rain", r.rain, "Rain intensity 0-1 (default: the scene's weather)");
   render->add_option("--size", r.size, "WIDTHxHEIGHT")->capture_default_str();
   render->add_option("--out", r.out, "Output image: .png (tone mapped) or .exr (linear HDR)")->capture_default_str();
   render->add_option("--frames", r.frames, "Frames to render before the image is taken")->capture_default_str();
@@ -50,10 +51,14 @@ int main(int argc, char** argv) {
   bench->add_option("--tier", b.tiers, "Tiers to measure (repeatable; default: the built-in tiers)");
   bench->add_option("--scene", b.scene, "A scene file or glTF (default: the built-in town)");
   bench->add_option("--time", b.time, "Hour of the day, 0-24");
+  bench->add_option("--rain", b.rain, "Rain intensity 0-1 (default: the scene's weather)");
   bench->add_option("--size", b.size, "WIDTHxHEIGHT")->capture_default_str();
   bench->add_option("--frames", b.frames, "Frames measured (after one warm-up frame)")->capture_default_str();
   bench->add_option("--set", b.sets, "Override a tier value: pass.key=value (repeatable)");
   bench->add_option("--json", b.json, "Also write the results to this JSON file");
+  bench->add_option("--rain-draw", b.rainDrawCounts,
+                    "Instead: the rain draw by geometry shader against manual instancing at these drop counts")
+      ->delimiter(',');
 
   CLI11_PARSE(app, argc, argv);
   try {

@@ -15,11 +15,12 @@ int render(const RenderArgs& a) {
   const bool hdr = out.extension() == ".exr";
   const techniques::RenderSize size = parseSize(a.size);
   if (a.frames < 1) throw Error("--frames " + std::to_string(a.frames) + ": at least one frame");
-  const techniques::Scene scene = makeScene(a.scene, a.time);
+  const techniques::Scene scene = makeScene(a.scene, a.time, a.rain);
   auto device = makeDevice(a.backend, a.platform, a.validation);
   techniques::Renderer renderer(*device, scene,
                                 techniques::resolveTier(techniques::frameSchema(), a.tier, a.sets, device->caps()),
                                 size, {.keepRadiance = hdr});
+  for (const std::string& n : renderer.notes()) std::fprintf(stderr, "squall: note: %s\n", n.c_str());
   for (int f = 0; f < a.frames; ++f) renderer.render();
   const rhi::ImageData image = hdr ? renderer.readRadiance() : renderer.readOutput();
   for (const std::string& m : device->takeMessages()) std::fprintf(stderr, "squall: %s: %s\n", device->info().backend.c_str(), m.c_str());

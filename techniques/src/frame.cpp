@@ -22,6 +22,11 @@ using namespace passes;
 struct Renderer::Impl {
   FrameContext ctx;
   ResourcePool pool;
+  Camera camera;
+  glm::vec3 boundsMin{0}, boundsMax{0};
+  std::unique_ptr<rain::RainSimulation> rain;  // only for a rainy scene on a device that can
+  glm::mat4 view{1};
+  float fovY = 1, aspect = 1;
   std::vector<rhi::Shader> shaders;
   rhi::Texture output;
   std::optional<FrameGraph> graph;
@@ -253,44 +258,118 @@ Renderer::Renderer(rhi::Device& device, const Scene& scene, ResolvedTier tier, R
                                         .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
                                         .name = "output"});
 
-  // The camera and the sun do not change between frames of one Renderer (yet: temporal passes
-  // and moving cameras come with later issues), so the uniforms are made once.
-  const Camera& cam = scene.camera;
-  if (!(cam.nearPlane > 0 && cam.farPlane > cam.nearPlane))
-    throw Error("scene \"" + scene.name + "\": camera near " + std::to_string(cam.nearPlane) + " and far " +
-                std::to_string(cam.farPlane) + " do not make a depth range");
-  const float aspect = float(size.width) / float(size.height);
-  const float fovY = glm::radians(cam.fovYDegrees);
-  const glm::vec3 forward = glm::normalize(cam.target - cam.position);
-  if (!std::isfinite(forward.x + forward.y + forward.z))
-    throw Error("scene \"" + scene.name + "\": the camera's position and target coincide");
-  // Straight up or down, +y cannot be the up vector: take north.
-  const glm::vec3 up = std::abs(forward.y) > 0.999f ? glm::vec3(0, 0, -1) : glm::vec3(0, 1, 0);
-  const glm::mat4 view = glm::lookAt(cam.position, cam.target, up);
-  glm::mat4 proj = glm::perspectiveRH_ZO(fovY, aspect, cam.nearPlane, cam.farPlane);
-  proj[1][1] = -proj[1][1];  // NDC y = -1 is the top row (the rhi's convention)
   FrameUniforms& u = ctx.uniforms;
-  u.viewProj = proj * view;
-  u.invViewProj = glm::inverse(u.viewProj);
-  u.cameraPosition = glm::vec4(cam.position, 1);
-  u.cameraForward = glm::vec4(forward, 0);
   u.sunDirection = glm::vec4(sky_.sunDirection, 0);
   u.sunIlluminance = glm::vec4(sky_.sunIlluminance, 0);
   u.skyAmbient = glm::vec4(sky_.skyAmbient, 0);
   u.skyZenith = glm::vec4(sky_.skyZenith, 0);
   u.skyHorizon = glm::vec4(sky_.skyHorizon, 0);
-  u.depthParams = glm::vec4(cam.nearPlane, cam.farPlane, 0, 0);
   u.outputSize = glm::vec4(size.width, size.height, 1.0f / size.width, 1.0f / size.height);
   ctx.sunUp = sky_.sunLuminance > 0;
   const Settings& s = ctx.settings;
   u.shadowParams = glm::vec4(s.cascades, s.pcfTaps, s.pcf ? 1 : 0, ctx.sunUp ? 1 : 0);
-  if (ctx.sunUp) fitCascades(ctx, view, fovY, aspect, cam.nearPlane, scene.boundsMin, scene.boundsMax);
   // Exposure: a grey card lying in this hour's light maps to mid-grey (times the tier's bias);
   // the floor keeps night dark rather than lifting it to day.
   const float horizontalIlluminance =
       sky_.sunLuminance * std::max(sky_.sunDirection.y, 0.0f) + 3.14159265f * sky_.skyLuminance;
   u.toneParams = glm::vec4(s.exposureBias * 3.14159265f / std::max(horizontalIlluminance, 0.15f), s.reinhard ? 1 : 0,
                            scene.weather.wetness, 0);
+  impl_->boundsMin = scene.boundsMin;
+  impl_->boundsMax = scene.boundsMax;
+  setCamera(scene.camera);
+  if (scene.weather.rain > 0) createRain(scene.weather);
+}
+
+void Renderer::createRain(const Weather& weather) {
+  FrameContext& ctx = impl_->ctx;
+  const rhi::Capabilities& caps = device_.caps();
+  if (!caps.compute || !caps.storageBuffers) {
+    notes_.push_back(std::string("rain: the device lacks ") + (caps.compute ? "storage buffers" : "compute") +
+                     ", so the rain is not simulated or drawn");
+    return;
+  }
+  const int64_t maxDrops = tier_.getInt("rain", "max_drops");
+  rain::RainSettings rs;
+  rs.drops = uint32_t(std::llround(double(maxDrops) * weather.rain));
+  rs.bounceCapacity = std::max(rs.drops / 8, 9u);
+  rs.dropMinMm = weather.dropDiameterMinMm;
+  rs.dropMaxMm = weather.dropDiameterMaxMm;
+  rs.intensity = weather.rain;
+  rs.wind = weather.wind;
+  if (rs.drops < 9) {
+    notes_.push_back("rain: rain.max_drops x weather.rain = " + std::to_string(rs.drops) +
+                     " drops, fewer than one per cluster: no rain is simulated");
+    return;
+  }
+  impl_->rain = std::make_unique<rain::RainSimulation>(device_, rs, impl_->camera.position);
+  auto shader = [&](const char* name) {
+    impl_->shaders.push_back(device_.createShader(shaders::find(shaders::squall_pass_shaders(), name).spirv(), name));
+    return impl_->shaders.back();
+  };
+  const rhi::ColorTargetState target{.format = rhi::Format::RGBA16F,
+                                     .blend = {.enabled = true,
+                                               .srcColor = rhi::BlendFactor::SrcAlpha,
+                                               .dstColor = rhi::BlendFactor::OneMinusSrcAlpha,
+                                               .srcAlpha = rhi::BlendFactor::Zero,
+                                               .dstAlpha = rhi::BlendFactor::One}};
+  const rhi::DepthState depth{.format = rhi::Format::D32F, .test = true, .write = false, .compare = rhi::CompareOp::Less};
+  const std::string& draw = tier_.getEnum("rain", "draw");
+  if (draw == "geometry-shader") {
+    ctx.rainGeometry = device_.createPipeline(rhi::GraphicsPipelineDesc{
+        .vertex = shader("rain_points.vert"),
+        .geometry = shader("rain_streak.geom"),
+        .fragment = shader("rain.frag"),
+        .vertexLayout = {.buffers = {{.stride = sizeof(rain::Drop)}},
+                         .attributes = {{.location = 0, .format = rhi::VertexFormat::Float4, .offset = 0},
+                                        {.location = 1, .format = rhi::VertexFormat::Float4, .offset = 16}}},
+        .topology = rhi::Topology::Points,
+        .colorTargets = {target},
+        .depth = depth,
+        .name = "rain (geometry shader)"});
+  } else {
+    ctx.rainInstanced = device_.createPipeline(rhi::GraphicsPipelineDesc{.vertex = shader("rain_instanced.vert"),
+                                                                         .fragment = shader("rain.frag"),
+                                                                         .colorTargets = {target},
+                                                                         .depth = depth,
+                                                                         .name = "rain (manual instancing)"});
+    const uint32_t quads = std::max(impl_->rain->dropCount(), rs.bounceCapacity);
+    std::vector<uint32_t> indices(size_t(quads) * 6);
+    for (uint32_t q = 0; q < quads; ++q) {
+      const uint32_t v = 4 * q, corner[6] = {0, 1, 2, 2, 1, 3};
+      for (int i = 0; i < 6; ++i) indices[6 * size_t(q) + i] = v + corner[i];
+    }
+    ctx.rainQuadIndices = device_.createBuffer(
+        {.size = indices.size() * sizeof(uint32_t), .usage = rhi::kBufferIndex, .name = "rain quad indices"},
+        rhi::bytesOf(indices));
+  }
+}
+
+void Renderer::setCamera(const Camera& cam) {
+  FrameContext& ctx = impl_->ctx;
+  if (!(cam.nearPlane > 0 && cam.farPlane > cam.nearPlane))
+    throw Error("camera near " + std::to_string(cam.nearPlane) + " and far " + std::to_string(cam.farPlane) +
+                " do not make a depth range");
+  if (!(cam.fovYDegrees > 0 && cam.fovYDegrees < 180))
+    throw Error("camera field of view " + std::to_string(cam.fovYDegrees) + " is outside (0, 180) degrees");
+  const glm::vec3 forward = glm::normalize(cam.target - cam.position);
+  if (!std::isfinite(forward.x + forward.y + forward.z)) throw Error("the camera's position and target coincide");
+  impl_->camera = cam;
+  impl_->aspect = float(size_.width) / float(size_.height);
+  impl_->fovY = glm::radians(cam.fovYDegrees);
+  // Straight up or down, +y cannot be the up vector: take north.
+  const glm::vec3 up = std::abs(forward.y) > 0.999f ? glm::vec3(0, 0, -1) : glm::vec3(0, 1, 0);
+  impl_->view = glm::lookAt(cam.position, cam.target, up);
+  glm::mat4 proj = glm::perspectiveRH_ZO(impl_->fovY, impl_->aspect, cam.nearPlane, cam.farPlane);
+  proj[1][1] = -proj[1][1];  // NDC y = -1 is the top row (the rhi's convention)
+  FrameUniforms& u = ctx.uniforms;
+  u.viewProj = proj * impl_->view;
+  u.invViewProj = glm::inverse(u.viewProj);
+  u.cameraPosition = glm::vec4(cam.position, 1);
+  u.cameraForward = glm::vec4(forward, 0);
+  u.depthParams = glm::vec4(cam.nearPlane, cam.farPlane, 0, 0);
+  ctx.pixelAngle = 2 * std::tan(impl_->fovY / 2) / float(size_.height);
+  if (ctx.sunUp)
+    fitCascades(ctx, impl_->view, impl_->fovY, impl_->aspect, cam.nearPlane, impl_->boundsMin, impl_->boundsMax);
 }
 
 Renderer::~Renderer() {
@@ -305,13 +384,18 @@ Renderer::~Renderer() {
   for (auto t : c.textures) d.destroy(t);
   d.destroy(c.white);
   d.destroy(c.noShadow);
-  for (auto p : {c.gbuffer, c.shadow, c.depthDownsample, c.lighting, c.upsample, c.tonemap}) d.destroy(p);
+  impl_->rain.reset();
+  for (auto p : {c.gbuffer, c.shadow, c.depthDownsample, c.lighting, c.upsample, c.tonemap, c.rainGeometry,
+                 c.rainInstanced})
+    if (p) d.destroy(p);
+  if (c.rainQuadIndices) d.destroy(c.rainQuadIndices);
   for (auto s : impl_->shaders) d.destroy(s);
   for (auto s : {c.materialSampler, c.pointClamp, c.shadowCompare}) d.destroy(s);
   d.destroy(impl_->output);
 }
 
-void Renderer::render(bool timestamps) {
+void Renderer::render(float dt, bool timestamps) {
+  if (!(dt >= 0 && std::isfinite(dt))) throw Error("render: time step " + std::to_string(dt) + " s is not a duration");
   Impl& impl = *impl_;
   FrameContext& ctx = impl.ctx;
   impl.graph.emplace();
@@ -319,8 +403,28 @@ void Renderer::render(bool timestamps) {
   const GraphTexture output = graph.importTexture("output", impl.output, device_.desc(impl.output));
   graph.output(output);
 
+  rain::RainSimulation* rainSim = impl.rain.get();
+  rain::RainGraph rg;
+  if (rainSim) {
+    // The rain map covers the 3x3 clusters from above: from the highest geometry (a roof above
+    // the spawn height still shelters what is under it) down to the kill depth.
+    const rain::RainSettings& rs = rainSim->settings();
+    const glm::vec3 cam = impl.camera.position;
+    const glm::vec2 centre = (glm::floor(glm::vec2(cam.x, cam.z) / rs.clusterSize) + 0.5f) * rs.clusterSize;
+    const float top = cam.y + rs.spawnHeight + 1, bottom = cam.y - rs.killDepth - 1;
+    const float half = 1.5f * rs.clusterSize;
+    const glm::mat4 view = glm::lookAt(glm::vec3(centre.x, top, centre.y), glm::vec3(centre.x, top - 1, centre.y),
+                                       glm::vec3(0, 0, -1));
+    const float nearPlane = std::min(0.0f, top - impl.boundsMax.y - 1);
+    ctx.rainMapViewProj = glm::orthoRH_ZO(-half, half, -half, half, nearPlane, top - bottom) * view;
+    rainSim->beginFrame(ctx.uniforms.viewProj, cam, impl.camera.nearPlane, impl.camera.farPlane,
+                        {size_.width, size_.height}, ctx.rainMapViewProj, dt);
+    rg = rainSim->import(graph);
+    rainSim->addSimulation(graph, rg, addRainMapPass(graph, ctx));
+  }
   const GraphTexture shadowMap = ctx.sunUp ? addShadowPass(graph, ctx) : GraphTexture{};
   const GBuffer g = addGBufferPass(graph, ctx);
+  if (rainSim) rainSim->addCollision(graph, rg, g.depth);
   GraphTexture radiance;
   if (ctx.settings.halfLighting) {
     const GraphTexture halfDepth = addDepthDownsamplePass(graph, ctx, g.depth);
@@ -329,6 +433,7 @@ void Renderer::render(bool timestamps) {
   } else {
     radiance = addLightingPass(graph, ctx, g, shadowMap, false);
   }
+  if (rainSim) addRainDrawPass(graph, ctx, *rainSim, rg, radiance, g.depth);
   addTonemapPass(graph, ctx, radiance, output);
   if (options_.keepRadiance) graph.output(radiance);
   impl.radiance = radiance;
@@ -365,5 +470,7 @@ const FrameGraph& Renderer::graph() const {
 }
 
 uint64_t Renderer::sceneBytes() const { return impl_->sceneBytes; }
+
+const rain::RainSimulation* Renderer::rain() const { return impl_->rain.get(); }
 
 }  // namespace squall::techniques

@@ -6,6 +6,8 @@
 #include <squall/techniques/frame.h>
 #include <squall/techniques/frame_graph.h>
 
+#include "rain/rain_simulation.h"
+
 #include <array>
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
@@ -55,6 +57,11 @@ struct Settings {
   float exposureBias = 1;
 };
 
+// Rain drawing (the simulation is rain::RainSimulation).
+struct RainDrawConstants {
+  glm::vec4 streak;  // exposure time (s), pixel angle, opacity, bounce (0/1)
+};
+
 struct FrameContext {
   rhi::Device& device;
   RenderSize size;
@@ -66,6 +73,10 @@ struct FrameContext {
   rhi::Texture white, noShadow;  // 1x1 stand-ins (sampled where a pass is not scheduled)
   rhi::Sampler materialSampler, pointClamp, shadowCompare;
   rhi::Pipeline gbuffer, shadow, depthDownsample, lighting, upsample, tonemap;
+  rhi::Pipeline rainGeometry, rainInstanced;  // made only for a rainy scene, by the tier's rain.draw
+  rhi::Buffer rainQuadIndices;                // the instanced path's index buffer (6 per drop)
+  glm::mat4 rainMapViewProj{1};
+  float pixelAngle = 0;                       // 2 tan(fovY / 2) / height
   FrameUniforms uniforms;
   bool sunUp = false;
 };
@@ -81,6 +92,12 @@ GraphTexture addLightingPass(FrameGraph& graph, FrameContext& ctx, const GBuffer
 GraphTexture addUpsamplePass(FrameGraph& graph, FrameContext& ctx, const std::string& name, GraphTexture halfColor,
                              GraphTexture halfDepth, GraphTexture fullDepth);
 void addTonemapPass(FrameGraph& graph, FrameContext& ctx, GraphTexture radiance, GraphTexture output);
+// The rain map: the scene's depth seen from above over the rain clusters (128 x 128, D32F).
+GraphTexture addRainMapPass(FrameGraph& graph, FrameContext& ctx);
+// Rain and bounce drops over the radiance, depth-tested against the G-buffer's depth; only the
+// clusters inside the view frustum are drawn.
+void addRainDrawPass(FrameGraph& graph, FrameContext& ctx, const rain::RainSimulation& sim, const rain::RainGraph& rg,
+                     GraphTexture radiance, GraphTexture depth);
 
 // Fills the cascades of ctx.uniforms for this camera and sun.
 void fitCascades(FrameContext& ctx, const glm::mat4& view, float fovY, float aspect, float nearPlane,

@@ -11,6 +11,8 @@
 //   depth_downsample  half-resolution depth (only for a half-resolution pass)
 //   lighting          sun with shadow, sky ambient, sky background (full or half resolution)
 //   lighting_upsample depth-aware upsample of half-resolution lighting
+//   rain_map, rain_spawn, rain_update, rain_collide, rain_bounce, rain_draw
+//                     GPU rain (only for a scene with rain, on a device with compute)
 //   tonemap           exposure and tone mapping into the output
 #pragma once
 
@@ -25,6 +27,10 @@
 #include <vector>
 
 namespace squall::techniques {
+
+namespace rain {
+class RainSimulation;
+}
 
 struct RenderSize {
   uint32_t width = 1280;
@@ -44,9 +50,12 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Builds this frame's graph, records it, submits it and waits. With timestamps, per-pass
-  // times are read back (timings()).
-  void render(bool timestamps = false);
+  // Builds this frame's graph, records it, submits it and waits. dt: seconds since the last
+  // frame (the rain simulation's step). With timestamps, per-pass times are read back
+  // (timings()).
+  void render(float dt = 1.0f / 60, bool timestamps = false);
+  // The camera of the next frames (the scene's until then). Throws for a degenerate camera.
+  void setCamera(const Camera& camera);
 
   rhi::ImageData readOutput();    // RGBA8Srgb, width x height
   rhi::ImageData readRadiance();  // RGBA16F linear radiance (needs RenderOptions::keepRadiance)
@@ -60,6 +69,11 @@ class Renderer {
   };
   const std::vector<PassTime>& timings() const { return timings_; }
   uint64_t sceneBytes() const;  // vertex, index and texture memory of the uploaded scene
+  // The rain simulation: null when the scene has no rain (nothing of it is allocated) or the
+  // device cannot run it (notes() says so).
+  const rain::RainSimulation* rain() const;
+  // What the renderer left out on this device and why (e.g. rain without compute).
+  const std::vector<std::string>& notes() const { return notes_; }
   const SunSky& sky() const { return sky_; }
   const ResolvedTier& tier() const { return tier_; }
   RenderSize size() const { return size_; }
@@ -67,6 +81,7 @@ class Renderer {
   struct Impl;
 
  private:
+  void createRain(const Weather& weather);
   rhi::Device& device_;
   ResolvedTier tier_;
   RenderSize size_;
@@ -74,6 +89,7 @@ class Renderer {
   SunSky sky_;
   std::unique_ptr<Impl> impl_;
   std::vector<PassTime> timings_;
+  std::vector<std::string> notes_;
 };
 
 }  // namespace squall::techniques

@@ -1,0 +1,124 @@
+// Rain in the frame: scheduled only when the weather has rain, drawn by the tier's path, and
+// the two paths (geometry shader, manual instancing) give the same image.
+#include <gtest/gtest.h>
+#include <squall/backends.h>
+#include <squall/conformance.h>
+#include <squall/techniques/frame.h>
+
+#include <algorithm>
+#include <cstdlib>
+
+#include "rain/rain_simulation.h"
+
+namespace squall::techniques {
+namespace {
+
+constexpr RenderSize kSize{160, 90};
+
+class RainFrameTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    device_ = createDevice({.backend = GetParam(), .validation = true});
+    scene_ = defaultScene();
+  }
+  void TearDown() override {
+    device_->waitIdle();
+    for (const auto& m : device_->takeMessages())
+      if (!conformance::isAllowed(m, conformance::validationAllowList())) ADD_FAILURE() << "validation: " << m;
+  }
+  bool canRain() const { return device_->caps().compute && device_->caps().storageBuffers; }
+  static std::vector<std::string> scheduled(const Renderer& r) {
+    std::vector<std::string> names;
+    for (const auto& p : r.graph().report())
+      if (p.scheduled) names.push_back(p.name);
+    return names;
+  }
+  ResolvedTier tier(const std::vector<std::string>& sets, const rhi::Capabilities* caps = nullptr) const {
+    return resolveTier(frameSchema(), "next-gen", sets, caps ? *caps : device_->caps());
+  }
+  std::unique_ptr<rhi::Device> device_;
+  Scene scene_;
+};
+
+// Weather without rain: no rain pass is scheduled and nothing of the rain exists.
+TEST_P(RainFrameTest, DryWeatherSchedulesAndAllocatesNoRain) {
+  scene_.weather.rain = 0;
+  Renderer r(*device_, scene_, tier({}), kSize);
+  r.render();
+  EXPECT_EQ(r.rain(), nullptr);
+  for (const auto& name : scheduled(r)) EXPECT_NE(name.rfind("rain", 0), 0u) << name;
+  for (const auto& p : r.graph().report()) EXPECT_NE(p.name.rfind("rain", 0), 0u) << p.name << " was even declared";
+}
+
+TEST_P(RainFrameTest, RainyWeatherSchedulesTheRainPasses) {
+  scene_.weather.rain = 0.5f;
+  Renderer r(*device_, scene_, tier({"rain.max_drops=20000"}), kSize);
+  if (!canRain()) {
+    r.render();
+    EXPECT_EQ(r.rain(), nullptr);
+    ASSERT_EQ(r.notes().size(), 1u);
+    EXPECT_NE(r.notes()[0].find("lacks compute"), std::string::npos) << r.notes()[0];
+    GTEST_SKIP() << "no compute: rain is left out, and said so";
+  }
+  for (int f = 0; f < 3; ++f) r.render();
+  ASSERT_NE(r.rain(), nullptr);
+  EXPECT_EQ(r.rain()->dropCount(), 9999u);  // 20000 x 0.5, a multiple of 9
+  EXPECT_EQ(scheduled(r),
+            (std::vector<std::string>{"rain_map", "rain_update", "rain_spawn", "shadow", "gbuffer", "rain_collide",
+                                      "rain_bounce", "lighting", "rain_draw", "tonemap"}));
+}
+
+// The same simulation drawn by both paths: the streak corners come from one function
+// (shaders/rain_draw.glsl), so the images differ only where blending order or bounce ring
+// slots (atomic order) differ: at most 2 8-bit levels, on at most 0.5% of the pixels.
+TEST_P(RainFrameTest, GeometryShaderAndInstancedDrawTheSameRain) {
+  if (!canRain() || !device_->caps().geometryShader) GTEST_SKIP() << "needs compute and geometry shaders";
+  scene_.weather.rain = 1.0f;
+  auto image = [&](const char* draw) {
+    Renderer r(*device_, scene_, tier({"rain.max_drops=30000", std::string("rain.draw=") + draw}), kSize);
+    for (int f = 0; f < 4; ++f) r.render();
+    return r.readOutput();
+  };
+  const rhi::ImageData gs = image("geometry-shader"), inst = image("instanced");
+  scene_.weather.rain = 0;
+  Renderer dry(*device_, scene_, tier({}), kSize);
+  dry.render();
+  const rhi::ImageData none = dry.readOutput();
+  size_t differ = 0, rainy = 0;
+  const size_t pixels = size_t(kSize.width) * kSize.height;
+  for (size_t p = 0; p < pixels; ++p) {
+    int d = 0, r = 0;
+    for (int c = 0; c < 3; ++c) {
+      d = std::max(d, std::abs(int(uint8_t(gs.bytes[4 * p + c])) - int(uint8_t(inst.bytes[4 * p + c]))));
+      r = std::max(r, std::abs(int(uint8_t(gs.bytes[4 * p + c])) - int(uint8_t(none.bytes[4 * p + c]))));
+    }
+    differ += d > 2;
+    rainy += r > 2;
+  }
+  std::printf("[ rain     ] %s: %.3f%% of pixels differ between the paths by more than 2 levels; rain changes %.2f%%\n",
+              GetParam().c_str(), 100.0 * double(differ) / double(pixels), 100.0 * double(rainy) / double(pixels));
+  EXPECT_LE(double(differ), 0.005 * double(pixels));
+  EXPECT_GT(double(rainy), 0.005 * double(pixels)) << "the rain should be visible";
+}
+
+// A device without geometry shaders: current-gen's geometry-shader rain falls back to the
+// instanced path (and the renderer draws with it).
+TEST_P(RainFrameTest, WithoutGeometryShadersTheInstancedPathIsUsed) {
+  if (!canRain()) GTEST_SKIP() << "needs compute";
+  rhi::Capabilities caps = device_->caps();
+  caps.geometryShader = false;
+  const ResolvedTier t = resolveTier(frameSchema(), "current-gen", {"rain.max_drops=9000"}, caps);
+  EXPECT_EQ(t.getEnum("rain", "draw"), "instanced");
+  EXPECT_EQ(t.setting("rain", "draw").source, TierSource::Fallback);
+  scene_.weather.rain = 1.0f;
+  Renderer r(*device_, scene_, t, kSize);
+  r.render();
+  const auto passes = scheduled(r);
+  EXPECT_TRUE(std::find(passes.begin(), passes.end(), "rain_draw") != passes.end());
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, RainFrameTest, ::testing::ValuesIn(builtinBackends()),
+                         [](const auto& info) { return info.param + "_"; });
+
+}  // namespace
+}  // namespace squall::techniques
