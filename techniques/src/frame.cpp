@@ -473,4 +473,6 @@ uint64_t Renderer::sceneBytes() const { return impl_->sceneBytes; }
 
 const rain::RainSimulation* Renderer::rain() const { return impl_->rain.get(); }
 
+uint32_t Renderer::rainClustersDrawn() const { return impl_->ctx.rainClustersDrawn; }
+
 }  // namespace squall::techniques

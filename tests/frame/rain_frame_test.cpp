@@ -101,6 +101,26 @@ TEST_P(RainFrameTest, GeometryShaderAndInstancedDrawTheSameRain) {
   EXPECT_GT(double(rainy), 0.005 * double(pixels)) << "the rain should be visible";
 }
 
+// Only the clusters in the view are drawn (CPU culling, as in the talk): looking level along a
+// street, clusters behind the camera are left out; looking straight down, the drops below are
+// in view.
+TEST_P(RainFrameTest, OnlyClustersInTheViewAreDrawn) {
+  if (!canRain()) GTEST_SKIP() << "needs compute";
+  scene_.weather.rain = 1.0f;
+  Renderer r(*device_, scene_, tier({"rain.max_drops=9000"}), kSize);
+  const glm::vec3 eye = scene_.camera.position;
+  Camera look = scene_.camera;
+  look.target = eye + glm::vec3(1, 0, 0);  // east, level
+  r.setCamera(look);
+  r.render();
+  EXPECT_GT(r.rainClustersDrawn(), 0u);
+  EXPECT_LT(r.rainClustersDrawn(), 9u);
+  look.target = eye + glm::vec3(0, -1, 0.001f);  // straight down: the drops below are in front
+  r.setCamera(look);
+  r.render();
+  EXPECT_GT(r.rainClustersDrawn(), 0u);
+}
+
 // A device without geometry shaders: current-gen's geometry-shader rain falls back to the
 // instanced path (and the renderer draws with it).
 TEST_P(RainFrameTest, WithoutGeometryShadersTheInstancedPathIsUsed) {

@@ -77,6 +77,7 @@ struct FrameContext {
   rhi::Buffer rainQuadIndices;                // the instanced path's index buffer (6 per drop)
   glm::mat4 rainMapViewProj{1};
   float pixelAngle = 0;                       // 2 tan(fovY / 2) / height
+  uint32_t rainClustersDrawn = 0;             // by the last frame's rain_draw
   FrameUniforms uniforms;
   bool sunUp = false;
 };

@@ -62,13 +62,16 @@ void addRainDrawPass(FrameGraph& graph, FrameContext& ctx, const rain::RainSimul
       // camera to the spawn height above it (CPU culling, as in the talk).
       const glm::vec3 cam = glm::vec3(ctx.uniforms.cameraPosition);
       const glm::ivec2 camCell(int(std::floor(cam.x / s.clusterSize)), int(std::floor(cam.z / s.clusterSize)));
+      ctx.rainClustersDrawn = 0;
       for (uint32_t k = 0; k < 9; ++k) {
         const glm::ivec2 slot(int(k % 3), int(k / 3)), first = camCell - 1;
         const glm::ivec2 cell = first + ((slot - first) % 3 + 3) % 3;
         // Drops leave their cell by up to a streak and the wind's drift inside a frame.
         const glm::vec3 mn(cell.x * s.clusterSize - 1, cam.y - s.killDepth - 1, cell.y * s.clusterSize - 1);
         const glm::vec3 mx = mn + glm::vec3(s.clusterSize + 2, s.killDepth + s.spawnHeight + 2, s.clusterSize + 2);
-        if (inFrustum(ctx.uniforms.viewProj, mn, mx)) drawRange(p.buffer(rg.drops), k * perCluster, perCluster, false);
+        if (!inFrustum(ctx.uniforms.viewProj, mn, mx)) continue;
+        drawRange(p.buffer(rg.drops), k * perCluster, perCluster, false);
+        ++ctx.rainClustersDrawn;
       }
       drawRange(p.buffer(rg.bounces), 0, s.bounceCapacity, true);
       p.cmd.endRenderPass();

@@ -72,6 +72,7 @@ class Renderer {
   // The rain simulation: null when the scene has no rain (nothing of it is allocated) or the
   // device cannot run it (notes() says so).
   const rain::RainSimulation* rain() const;
+  uint32_t rainClustersDrawn() const;  // of the 3x3 clusters, those in the view last frame
   // What the renderer left out on this device and why (e.g. rain without compute).
   const std::vector<std::string>& notes() const { return notes_; }
   const SunSky& sky() const { return sky_; }
