@@ -60,7 +60,18 @@ squall_cli_test(render_unknown_tier nonzero "ultra-gen"
                 ARGS render --tier ultra-gen --out ${out}/ultra.png ABSENT ${out}/ultra.png)
 squall_cli_test(render_set_out_of_range nonzero "--set shadow.size.*outside"
                 ARGS render --set shadow.size=70000 --out ${out}/set.png ABSENT ${out}/set.png)
+squall_cli_test(render_rain zero "rain.png: scene \"harbour town\""
+                ARGS render --size 160x90 --rain 0.7 --frames 3 --out ${out}/rain.png)
+squall_cli_test(render_rain_out_of_range nonzero "--rain 2 is outside \\[0, 1\\]"
+                ARGS render --rain 2 --out ${out}/rain2.png ABSENT ${out}/rain2.png)
+if(SQUALL_VULKAN)
+  squall_cli_test(bench_rain_draw zero "vulkan +9000 +[0-9.]+ +[0-9.]+ +[0-9.]+"
+                  ARGS bench --backend vulkan --rain-draw 9000 --frames 1 --size 64x36)
+endif()
 if(SQUALL_OPENGL)
+  # GL 3.3 has no compute: the rain is left out, and said so.
+  squall_cli_test(render_rain_without_compute zero "note: rain: the device lacks compute"
+                  ARGS render --backend opengl33 --size 64x36 --rain 1 --out ${out}/rain33.png)
   # GL 3.3 has no storage buffers: next-gen's instanced rain falls back to the geometry shader.
   squall_cli_test(tiers_show_fallback zero "rain.draw +geometry-shader +fallback +device lacks storageBuffers"
                   ARGS tiers show next-gen --backend opengl33)
