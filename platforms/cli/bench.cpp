@@ -147,6 +147,12 @@ int bench(const BenchArgs& a) {
                     ms < 0 ? "-" : (std::to_string(ms).substr(0, std::to_string(ms).find('.') + 3)).c_str(),
                     double(p.createdBytes) / (1 << 20));
       }
+      if (renderer.rainDrops() > 0) {
+        run["rain_state_bytes"] = renderer.rainBytes();
+        run["rain_drops"] = renderer.rainDrops();
+        std::printf("%-8s %-12s %-18s %10s %10.2f  (%u drops: buffers kept across frames)\n", backend.c_str(),
+                    tierName.c_str(), "rain state", "", double(renderer.rainBytes()) / (1 << 20), renderer.rainDrops());
+      }
       run["passes"] = passes;
       std::printf("%-8s %-12s %-18s %10.2f %10.2f  (frame wall time; memory after aliasing)\n", backend.c_str(),
                   tierName.c_str(), "total", median(frameMs), double(renderer.graph().allocatedBytes()) / (1 << 20));

@@ -475,4 +475,12 @@ const rain::RainSimulation* Renderer::rain() const { return impl_->rain.get(); }
 
 uint32_t Renderer::rainClustersDrawn() const { return impl_->ctx.rainClustersDrawn; }
 
+uint32_t Renderer::rainDrops() const { return impl_->rain ? impl_->rain->dropCount() : 0; }
+
+uint64_t Renderer::rainBytes() const {
+  if (!impl_->rain) return 0;
+  const rhi::Buffer indices = impl_->ctx.rainQuadIndices;
+  return impl_->rain->bytes() + (indices ? device_.desc(indices).size : 0);
+}
+
 }  // namespace squall::techniques

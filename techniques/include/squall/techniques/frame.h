@@ -73,6 +73,8 @@ class Renderer {
   // device cannot run it (notes() says so).
   const rain::RainSimulation* rain() const;
   uint32_t rainClustersDrawn() const;  // of the 3x3 clusters, those in the view last frame
+  uint32_t rainDrops() const;          // 0 without rain
+  uint64_t rainBytes() const;          // the rain's buffers (simulation state, quad indices)
   // What the renderer left out on this device and why (e.g. rain without compute).
   const std::vector<std::string>& notes() const { return notes_; }
   const SunSky& sky() const { return sky_; }
