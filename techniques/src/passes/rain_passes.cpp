@@ -35,8 +35,7 @@ void addRainDrawPass(FrameGraph& graph, FrameContext& ctx, const rain::RainSimul
     b.read(rg.drops);
     b.read(rg.bounces);
     b.read(depth);
-    b.read(radiance);
-    b.write(radiance);
+    b.modify(radiance);
     return [&ctx, &sim, rg, radiance, depth](PassContext& p) {
       const rain::RainSettings& s = sim.settings();
       const uint32_t perCluster = sim.dropsPerCluster();

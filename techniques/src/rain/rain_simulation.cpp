@@ -241,10 +241,8 @@ void RainSimulation::addSimulation(FrameGraph& graph, const RainGraph& rain, Gra
   const RainUniforms u = uniforms_;
   const uint32_t groups = (dropCount() + kGroup - 1) / kGroup;
   graph.addPass("rain_update", [&](PassBuilder& b) {
-    b.read(rain.drops);
-    b.write(rain.drops);
-    b.read(rain.counters);
-    b.write(rain.counters);
+    b.modify(rain.drops);
+    b.modify(rain.counters);
     if (rainMap) b.read(rainMap);
     b.sideEffect();
     return [this, u, rain, rainMap, groups](PassContext& p) {
@@ -261,10 +259,8 @@ void RainSimulation::addSimulation(FrameGraph& graph, const RainGraph& rain, Gra
     };
   });
   graph.addPass("rain_spawn", [&](PassBuilder& b) {
-    b.read(rain.drops);
-    b.write(rain.drops);
-    b.read(rain.counters);
-    b.write(rain.counters);
+    b.modify(rain.drops);
+    b.modify(rain.counters);
     b.sideEffect();
     return [this, u, rain, groups](PassContext& p) {
       p.cmd.beginPass("rain_spawn");
@@ -284,12 +280,9 @@ void RainSimulation::addCollision(FrameGraph& graph, const RainGraph& rain, Grap
   if (depth) {
     const uint32_t groups = (dropCount() + kGroup - 1) / kGroup;
     graph.addPass("rain_collide", [&](PassBuilder& b) {
-      b.read(rain.drops);
-      b.write(rain.drops);
-      b.read(rain.bounces);
-      b.write(rain.bounces);
-      b.read(rain.counters);
-      b.write(rain.counters);
+      b.modify(rain.drops);
+      b.modify(rain.bounces);
+      b.modify(rain.counters);
       b.read(depth);
       b.sideEffect();
       return [this, u, rain, depth, groups](PassContext& p) {
@@ -308,8 +301,7 @@ void RainSimulation::addCollision(FrameGraph& graph, const RainGraph& rain, Grap
   if (settings_.bounceCapacity == 0) return;
   const uint32_t groups = (settings_.bounceCapacity + kGroup - 1) / kGroup;
   graph.addPass("rain_bounce", [&](PassBuilder& b) {
-    b.read(rain.bounces);
-    b.write(rain.bounces);
+    b.modify(rain.bounces);
     b.sideEffect();
     return [this, u, rain, groups](PassContext& p) {
       p.cmd.beginPass("rain_bounce");

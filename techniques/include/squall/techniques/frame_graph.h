@@ -49,6 +49,15 @@ class PassBuilder {
   void read(GraphBuffer buffer);
   void write(GraphTexture texture);  // an imported resource, or one another pass created
   void write(GraphBuffer buffer);
+  // Read and write (a pass that updates a resource in place).
+  void modify(GraphTexture texture) {
+    read(texture);
+    write(texture);
+  }
+  void modify(GraphBuffer buffer) {
+    read(buffer);
+    write(buffer);
+  }
   // Keep this pass even if nothing reads what it writes (e.g. it reads back to the host).
   void sideEffect();
 
