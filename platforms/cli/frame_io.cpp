@@ -47,9 +47,6 @@ void checkImagePath(const std::filesystem::path& path) {
   if (ext.empty()) throw Error("--out " + path.string() + ": no file extension (.png, .exr, ...)");
   auto out = OIIO::ImageOutput::create(path.string());
   if (!out) throw Error("--out " + path.string() + ": OpenImageIO cannot write \"" + ext + "\" files");
-  const auto dir = path.parent_path();
-  if (!dir.empty() && !std::filesystem::is_directory(dir))
-    throw Error("--out " + path.string() + ": the folder " + dir.string() + " does not exist");
 }
 
 void writeImage(const std::filesystem::path& path, const rhi::ImageData& image) {

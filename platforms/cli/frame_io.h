@@ -24,7 +24,8 @@ std::unique_ptr<rhi::Device> makeDevice(const std::string& backend, const std::s
 // Writes an RGBA8 sRGB image (PNG, JPEG, ...) or, for .exr, linear RGBA16F, through
 // OpenImageIO: to a temporary file beside the target, renamed over it only once complete.
 void writeImage(const std::filesystem::path& path, const rhi::ImageData& image);
-// Throws unless OpenImageIO can write this file's extension (checked before rendering).
+// Throws unless OpenImageIO can write this file's extension (checked before rendering; the
+// folder is made when the image is written).
 void checkImagePath(const std::filesystem::path& path);
 
 }  // namespace squall::cli

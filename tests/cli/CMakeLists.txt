@@ -38,6 +38,12 @@ set(out ${CMAKE_CURRENT_BINARY_DIR}/out)
 file(MAKE_DIRECTORY ${out})
 squall_cli_test(render_png zero "render.png: scene \"harbour town\" at 10.00 h, tier next-gen"
                 ARGS render --size 160x90 --out ${out}/render.png)
+# No options but the size: the default scene to out/frame.png (the folder is made).
+squall_cli_test(render_default_output zero "out/frame.png: scene \"harbour town\" at 10.00 h, tier next-gen"
+                ARGS render --size 96x54)
+file(REMOVE_RECURSE ${CMAKE_CURRENT_BINARY_DIR}/made)
+squall_cli_test(render_makes_the_folder zero "made/by/render/frame.png: scene"
+                ARGS render --size 96x54 --out ${CMAKE_CURRENT_BINARY_DIR}/made/by/render/frame.png)
 squall_cli_test(render_exr zero "render.exr: scene \"harbour town\" at 17.50 h, tier current-gen"
                 ARGS render --size 160x90 --tier current-gen --time 17.5 --out ${out}/render.exr)
 squall_cli_test(tiers_list zero "current-gen +The console generation.*\nnext-gen +.*\(inherits current-gen\)"
