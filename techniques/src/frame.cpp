@@ -34,6 +34,25 @@ struct Renderer::Impl {
   uint64_t sceneBytes = 0;
 
   Impl(rhi::Device& device, RenderSize size) : ctx{.device = device, .size = size}, pool(device) {}
+  // Destroys whatever was made, also when the Renderer's constructor stopped half way (an
+  // error after the scene was uploaded leaves nothing behind on the device).
+  ~Impl() {
+    rhi::Device& d = ctx.device;
+    graph.reset();
+    rain.reset();
+    auto destroy = [&](auto handle) {
+      if (handle) d.destroy(handle);
+    };
+    for (auto& m : ctx.meshes) destroy(m.vertices), destroy(m.indices);
+    for (auto t : ctx.textures) destroy(t);
+    for (auto t : {ctx.white, ctx.noShadow, output}) destroy(t);
+    for (auto p : {ctx.gbuffer, ctx.shadow, ctx.depthDownsample, ctx.lighting, ctx.upsample, ctx.tonemap,
+                   ctx.rainGeometry, ctx.rainInstanced})
+      destroy(p);
+    destroy(ctx.rainQuadIndices);
+    for (auto sh : shaders) destroy(sh);
+    for (auto sm : {ctx.materialSampler, ctx.pointClamp, ctx.shadowCompare}) destroy(sm);
+  }
 };
 
 namespace {
@@ -372,27 +391,7 @@ void Renderer::setCamera(const Camera& cam) {
     fitCascades(ctx, impl_->view, impl_->fovY, impl_->aspect, cam.nearPlane, impl_->boundsMin, impl_->boundsMax);
 }
 
-Renderer::~Renderer() {
-  if (!impl_) return;
-  rhi::Device& d = device_;
-  impl_->graph.reset();
-  FrameContext& c = impl_->ctx;
-  for (auto& m : c.meshes) {
-    if (m.vertices) d.destroy(m.vertices);
-    if (m.indices) d.destroy(m.indices);
-  }
-  for (auto t : c.textures) d.destroy(t);
-  d.destroy(c.white);
-  d.destroy(c.noShadow);
-  impl_->rain.reset();
-  for (auto p : {c.gbuffer, c.shadow, c.depthDownsample, c.lighting, c.upsample, c.tonemap, c.rainGeometry,
-                 c.rainInstanced})
-    if (p) d.destroy(p);
-  if (c.rainQuadIndices) d.destroy(c.rainQuadIndices);
-  for (auto s : impl_->shaders) d.destroy(s);
-  for (auto s : {c.materialSampler, c.pointClamp, c.shadowCompare}) d.destroy(s);
-  d.destroy(impl_->output);
-}
+Renderer::~Renderer() = default;
 
 void Renderer::render(float dt, bool timestamps) {
   if (!(dt >= 0 && std::isfinite(dt))) throw Error("render: time step " + std::to_string(dt) + " s is not a duration");
