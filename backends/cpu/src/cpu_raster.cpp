@@ -461,8 +461,21 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
   };
   std::vector<SetupTriangle> tris;
   const int32_t tilesX = (x1 - (x0 & ~1) + kTile - 1) / kTile, tilesY = (y1 - (y0 & ~1) + kTile - 1) / kTile;
+  std::vector<std::vector<uint32_t>> bins(size_t(tilesX) * size_t(tilesY));
   auto flush = [&] {
     if (tris.empty()) return;
+    // Bin the batch: each tile's triangles, in order.
+    for (auto& bin : bins) bin.clear();
+    const int32_t ox = x0 & ~1, oy = y0 & ~1;
+    for (uint32_t i = 0; i < tris.size(); ++i) {
+      const SetupTriangle& tr = tris[i];
+      const int32_t tx0 = std::max(0, (std::max(tr.bx0, x0) - ox) / kTile);
+      const int32_t ty0 = std::max(0, (std::max(tr.by0, y0) - oy) / kTile);
+      const int32_t tx1 = std::min(tilesX - 1, (std::min(tr.bx1, x1 - 1) - ox) / kTile);
+      const int32_t ty1 = std::min(tilesY - 1, (std::min(tr.by1, y1 - 1) - oy) / kTile);
+      for (int32_t ty = ty0; ty <= ty1; ++ty)
+        for (int32_t tx = tx0; tx <= tx1; ++tx) bins[size_t(ty) * size_t(tilesX) + size_t(tx)].push_back(i);
+    }
     device_.pool.parallelFor(uint32_t(tilesX * tilesY), [&](uint32_t first, uint32_t count) {
       InvocationStorage* fsStore = nullptr;
       std::vector<InvocationStorage> lanes;
@@ -478,9 +491,10 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
         const int32_t ty0 = (y0 & ~1) + int32_t(t / uint32_t(tilesX)) * kTile;
         const int32_t cx0 = std::max(tx0, x0), cy0 = std::max(ty0, y0);
         const int32_t cx1 = std::min(tx0 + kTile, x1), cy1 = std::min(ty0 + kTile, y1);
-        for (const SetupTriangle& tr : tris)
-          if (tr.bx1 >= cx0 && tr.bx0 < cx1 && tr.by1 >= cy0 && tr.by0 < cy1)
-            rasterTriangle(tr.a, tr.b, tr.c, tr.provoking, tr.front, cx0, cy0, cx1, cy1, fsStore);
+        for (uint32_t i : bins[t]) {
+          const SetupTriangle& tr = tris[i];
+          rasterTriangle(tr.a, tr.b, tr.c, tr.provoking, tr.front, cx0, cy0, cx1, cy1, fsStore);
+        }
       }
     });
     tris.clear();

@@ -2,6 +2,8 @@
 //
 // Fibers switch with a few instructions on x86-64 (squall_cpu_switch below: callee-saved
 // registers, the stack pointer, MXCSR and the x87 control word), and with ucontext elsewhere.
+// (Under ASan, ucontext would be slower still: its swapcontext interceptor clears the shadow of
+// the whole target stack on every switch.)
 // glibc's swapcontext also saves the signal mask, a system call per switch: a quad's texture()
 // switches 8 times, which made derivative-heavy passes several times slower.
 #include <squall/cpu/execution.h>
@@ -298,6 +300,11 @@ void fiberEntry() {
 
 // Out of line: getcontext returns twice (see Lockstep::yield).
 __attribute__((noinline)) void prepareFiber(Fiber& f, Stack& stack) {
+#if defined(SQUALL_ASAN_FIBERS)
+  // A reused stack keeps the poisoned redzones of the frames its last fiber left by switching
+  // away (never unwound): clear them.
+  __asan_unpoison_memory_region(stack.base, kStackBytes);
+#endif
 #if defined(SQUALL_ASM_FIBERS)
   // The new stack as squall_cpu_switch leaves one: its restore area (MXCSR and x87 control word
   // as the caller has them, six zeroed registers), then fiberEntry as the return address, above

@@ -15,9 +15,9 @@
 #ifndef GLM_FORCE_SWIZZLE
 #define GLM_FORCE_SWIZZLE  // v.xy() as functions: SPIRV-Cross's C++ backend emits swizzles so
 #endif
-#ifndef GLM_FORCE_CTOR_INIT
-#define GLM_FORCE_CTOR_INIT  // a shader's uninitialised variables read as zero: deterministic
-#endif
+// Not GLM_FORCE_CTOR_INIT: it makes GLM's copy constructors user-provided, which changes how
+// vectors are passed and returned — linked with code built without it (the technique layer),
+// GLM's inline functions disagree on the ABI and corrupt the stack (found by ASan).
 #include <glm/glm.hpp>
 
 #include <squall/rhi/reflection.h>
