@@ -17,24 +17,25 @@ techniques::RenderSize parseSize(const std::string& text) {
   return {w, h};
 }
 
+namespace {
+
+// An option's value within [lo, hi], or an error naming the option (e.g. "--time 25 is outside
+// [0, 24] hours").
+float checkedOption(const char* option, double value, double lo, double hi, const char* unit) {
+  if (!(value >= lo && value <= hi)) {
+    char text[96];
+    std::snprintf(text, sizeof text, "%s %g is outside [%g, %g]%s", option, value, lo, hi, unit);
+    throw Error(text);
+  }
+  return float(value);
+}
+
+}  // namespace
+
 techniques::Scene makeScene(const std::string& path, double time, double rain) {
   techniques::Scene scene = path.empty() ? techniques::defaultScene() : techniques::loadScene(path);
-  if (time != -1) {  // -1: not given
-    if (!(time >= 0 && time <= 24)) {
-      char text[32];
-      std::snprintf(text, sizeof text, "%g", time);
-      throw Error(std::string("--time ") + text + " is outside [0, 24] hours");
-    }
-    scene.timeOfDay = float(time);
-  }
-  if (rain != -1) {
-    if (!(rain >= 0 && rain <= 1)) {
-      char text[32];
-      std::snprintf(text, sizeof text, "%g", rain);
-      throw Error(std::string("--rain ") + text + " is outside [0, 1]");
-    }
-    scene.weather.rain = float(rain);
-  }
+  if (time != -1) scene.timeOfDay = checkedOption("--time", time, 0, 24, " hours");  // -1: not given
+  if (rain != -1) scene.weather.rain = checkedOption("--rain", rain, 0, 1, "");
   return scene;
 }
 

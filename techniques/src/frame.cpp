@@ -34,6 +34,11 @@ struct Renderer::Impl {
   uint64_t sceneBytes = 0;
 
   Impl(rhi::Device& device, RenderSize size) : ctx{.device = device, .size = size}, pool(device) {}
+  // A pass shader from squall_pass_shaders, kept to be destroyed with the renderer.
+  rhi::Shader shader(const char* name) {
+    shaders.push_back(ctx.device.createShader(shaders::find(shaders::squall_pass_shaders(), name).spirv(), name));
+    return shaders.back();
+  }
   // Destroys whatever was made, also when the Renderer's constructor stopped half way (an
   // error after the scene was uploaded leaves nothing behind on the device).
   ~Impl() {
@@ -195,11 +200,7 @@ void uploadScene(Renderer::Impl& impl, const Scene& scene) {
 void createPipelines(Renderer::Impl& impl) {
   FrameContext& ctx = impl.ctx;
   rhi::Device& device = ctx.device;
-  auto shader = [&](const char* name) {
-    const auto& e = shaders::find(shaders::squall_pass_shaders(), name);
-    impl.shaders.push_back(device.createShader(e.spirv(), name));
-    return impl.shaders.back();
-  };
+  auto shader = [&](const char* name) { return impl.shader(name); };
   const rhi::VertexLayout meshLayout{
       .buffers = {{.stride = sizeof(Vertex)}},
       .attributes = {{.location = 0, .format = rhi::VertexFormat::Float3, .offset = offsetof(Vertex, position)},
@@ -321,10 +322,7 @@ void Renderer::createRain(const Weather& weather) {
     return;
   }
   impl_->rain = std::make_unique<rain::RainSimulation>(device_, rs, impl_->camera.position);
-  auto shader = [&](const char* name) {
-    impl_->shaders.push_back(device_.createShader(shaders::find(shaders::squall_pass_shaders(), name).spirv(), name));
-    return impl_->shaders.back();
-  };
+  auto shader = [&](const char* name) { return impl_->shader(name); };
   const rhi::ColorTargetState target{.format = rhi::Format::RGBA16F,
                                      .blend = {.enabled = true,
                                                .srcColor = rhi::BlendFactor::SrcAlpha,
