@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <deque>
 
 #include "cpu_internal.h"
 
@@ -19,13 +20,33 @@ using squall::cpu::VertexInvocation;
 constexpr uint32_t kMaxVaryings = 16;
 constexpr int kSubpixelBits = 8;
 constexpr int64_t kOne = int64_t(1) << kSubpixelBits;
-constexpr float kGuardBand = 16.0f;
+constexpr float kGuardBand = 16.0f;  // x and y are clipped at +-16 w: fixed point never overflows
 constexpr int32_t kTile = 32;            // pixels (even: 2x2 quads never straddle tiles)
-constexpr size_t kTriangleBatch = 1024;  // triangles set up before a batch is rasterized  // x and y are clipped at +-16 w: fixed point never overflows
+constexpr size_t kTriangleBatch = 1024;  // triangles set up before a batch is rasterized
+constexpr uint32_t kGeometryWave = 4096;  // geometry-shader primitives run in parallel at a time
+
+// A vertex is a run of vec4s: its clip position, then its varyings by location. Vertices the
+// draw shades are stored compactly, 1 + varyings vec4s each (VertexArray); code reads a vertex
+// through its first vec4's address and never past the draw's varyings. A Vertex holds one of
+// any draw (clipping, geometry-shader output).
+using VertexRef = const glm::vec4*;
 
 struct Vertex {
-  glm::vec4 clip{0};
-  std::array<glm::vec4, kMaxVaryings> v{};
+  std::array<glm::vec4, 1 + kMaxVaryings> w{};
+  glm::vec4& clip() { return w[0]; }
+};
+
+class VertexArray {
+ public:
+  VertexArray() = default;
+  VertexArray(size_t count, uint32_t varyings) : stride_(1 + varyings), data_(count * stride_) {}
+  glm::vec4* operator[](size_t i) { return data_.data() + i * stride_; }
+  size_t size() const { return data_.size() / stride_; }
+  void append(VertexRef v) { data_.insert(data_.end(), v, v + stride_); }
+
+ private:
+  size_t stride_ = 1;
+  std::vector<glm::vec4> data_;
 };
 
 // An invocation's storage, constructed in place (aligned for any translated shader).
@@ -128,13 +149,13 @@ glm::vec4 blendOp(rhi::BlendOp op, const glm::vec4& s, const glm::vec4& sf, cons
 
 // Clips a polygon against a*x + b*y + c*z + d*w >= 0 (Sutherland-Hodgman in clip space, where
 // every attribute is linear).
-std::vector<Vertex> clipPlane(const std::vector<Vertex>& in, glm::vec4 plane) {
+std::vector<Vertex> clipPlane(const std::vector<Vertex>& in, glm::vec4 plane, uint32_t varyings) {
   std::vector<Vertex> out;
   const size_t n = in.size();
   for (size_t i = 0; i < n; ++i) {
     const Vertex& a = in[i];
     const Vertex& b = in[(i + 1) % n];
-    const float da = glm::dot(plane, a.clip), db = glm::dot(plane, b.clip);
+    const float da = glm::dot(plane, a.w[0]), db = glm::dot(plane, b.w[0]);
     if (da >= 0) out.push_back(a);
     if ((da >= 0) != (db >= 0)) {
       // Always interpolate from the inside vertex: both triangles sharing an edge get the same point.
@@ -143,12 +164,41 @@ std::vector<Vertex> clipPlane(const std::vector<Vertex>& in, glm::vec4 plane) {
       const float dp = da >= 0 ? da : db, dq = da >= 0 ? db : da;
       const float t = dp / (dp - dq);
       Vertex r;
-      r.clip = glm::mix(p.clip, q.clip, t);
-      for (uint32_t k = 0; k < kMaxVaryings; ++k) r.v[k] = glm::mix(p.v[k], q.v[k], t);
+      for (uint32_t k = 0; k <= varyings; ++k) r.w[k] = glm::mix(p.w[k], q.w[k], t);
       out.push_back(r);
     }
   }
   return out;
+}
+
+// Where a translated shader keeps one location of its inputs or outputs: a byte offset into
+// its invocation struct, the same for every invocation (found once per draw, not per vertex
+// or fragment).
+struct Slot {
+  uint32_t location;
+  uint32_t bytes;
+  ptrdiff_t offset;
+  bool flat;
+};
+
+std::vector<Slot> slotsOf(const ShaderModule& m, const std::vector<rhi::InterfaceVariable>& vars, bool outputs) {
+  InvocationStorage probe(m);  // never constructed: only member addresses are taken
+  std::vector<Slot> slots;
+  for (const auto& v : vars)
+    for (uint32_t k = 0; k < v.locations && v.location + k < kMaxVaryings; ++k) {
+      void* p = outputs ? m.output(probe.at, v.location + k) : m.input(probe.at, v.location + k);
+      if (p)
+        slots.push_back({v.location + k, v.components * 4, static_cast<std::byte*>(p) - probe.at,
+                         v.flat || v.type != rhi::ScalarType::Float});
+    }
+  return slots;
+}
+
+// The varyings a stage's outputs fill: locations [0, count).
+uint32_t varyingCount(const std::vector<Slot>& outputs) {
+  uint32_t n = 0;
+  for (const Slot& s : outputs) n = std::max(n, s.location + 1);
+  return n;
 }
 
 struct Lane {
@@ -157,33 +207,32 @@ struct Lane {
   float l0, l1, l2;  // screen-space barycentrics of the triangle's vertices
 };
 
-struct QuadContext {
-  const ShaderModule* fsm;
-  const Bindings* b;
-  InvocationStorage* store;
-  Lane lanes[4];
-  bool discarded[4];
-  void (*fill)(void* self, void* at, const Lane& l);
-  void* fillSelf;
+struct ScreenVertex {
+  int64_t x, y;  // fixed point
+  float z;       // framebuffer depth
+  float invW;
+  VertexRef src;
 };
 
-void runQuadLane(QuadContext& qc, uint32_t i) {
-  void* at = qc.store[i].at;
-  qc.fsm->construct(at, *qc.b, nullptr);
-  qc.fill(qc.fillSelf, at, qc.lanes[i]);
-  squall::cpu::setInvocation("fragment", glm::ivec3(qc.lanes[i].x, qc.lanes[i].y, 0), !qc.lanes[i].covered);
-  try {
-    qc.fsm->main(at);
-  } catch (const Discard&) {
-    qc.discarded[i] = true;
-  }
-}
+// A triangle after clipping and culling, waiting for its batch to be rasterized. Its vertices
+// live in the draw's vertex storage until the batch is flushed.
+struct SetupTriangle {
+  VertexRef v[3];
+  VertexRef provoking;
+  bool front;
+  int32_t bx0, by0, bx1, by1;  // pixel bounds (inclusive, one pixel of margin)
+};
 
-struct ScreenVertex {
-  int64_t x, y;     // fixed point
-  float z;          // framebuffer depth
-  float invW;
-  const Vertex* src;
+// A colour target's per-sample operations, resolved once per draw.
+struct TargetOp {
+  const DrawState::Target* target;
+  rhi::Format format;
+  squall::cpu::TexelLoader load;
+  bool integer, clampUnorm, clampSnorm;
+  rhi::BlendState blend;
+  ptrdiff_t source;  // the fragment shader's output, or -1: none writes this target
+  uint32_t bytes;
+  bool readsDestination;  // blending or a partial write mask
 };
 
 }  // namespace
@@ -193,65 +242,115 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
   const CpuPipeline& p = *s.pipeline;
   const ShaderModule& vsm = *p.vs->module;
   const ShaderModule* fsm = p.fs ? p.fs->module : nullptr;
+  const ShaderModule* gsm = p.gs ? p.gs->module : nullptr;
   const Bindings& b = *s.bindings;
   Diagnostics& diag = device_.diagnostics;
-  const auto& vsRefl = p.vs->reflection;
+  WorkerPool& pool = device_.pool;
 
-  // ---- vertex shading: every vertex of the draw, in order (no post-transform cache yet).
-  auto shadeVertex = [&](InvocationStorage& vsInv, uint32_t vertexIndex, uint32_t instance) {
-    Vertex out;
+  // ---- interfaces, resolved once
+  const std::vector<Slot> vsOut = slotsOf(vsm, p.vs->reflection.outputs, true);
+  const std::vector<Slot> gsIn = gsm ? slotsOf(*gsm, p.gs->reflection.inputs, false) : std::vector<Slot>{};
+  const std::vector<Slot> gsOut = gsm ? slotsOf(*gsm, p.gs->reflection.outputs, true) : std::vector<Slot>{};
+  const std::vector<Slot> fsIn = fsm ? slotsOf(*fsm, p.fs->reflection.inputs, false) : std::vector<Slot>{};
+  // Locations a vertex carries: what the last geometry stage writes and the next stage reads
+  // (the rhi has checked that they match).
+  const uint32_t varyings = std::max({varyingCount(gsm ? gsOut : vsOut), varyingCount(gsm ? gsIn : fsIn),
+                                      gsm ? varyingCount(fsIn) : 0u});
+
+  struct Attribute {
+    const rhi::VertexAttribute* a;
+    const CpuBuffer* buffer;
+    uint64_t base, stride;
+    bool perInstance;
+    uint32_t bytes;
+    ptrdiff_t dst;  // -1: the shader does not read it
+    uint32_t dstBytes;
+  };
+  std::vector<Attribute> attributes;
+  {
+    InvocationStorage probe(vsm);
+    for (const auto& a : p.desc.vertexLayout.attributes) {
+      const auto& layout = p.desc.vertexLayout.buffers[a.buffer];
+      const auto& vb = s.vertexBuffers[a.buffer];
+      if (!vb.buffer) throw Error("cpu backend: draw with vertex buffer slot " + std::to_string(a.buffer) + " unbound");
+      uint32_t comps = 4;
+      for (const auto& in : p.vs->reflection.inputs)
+        if (in.location == a.location) comps = in.components;
+      void* dst = vsm.input(probe.at, a.location);
+      attributes.push_back({&a, vb.buffer, vb.offset + a.offset, layout.stride, layout.perInstance,
+                            vertexFormatBytes(a.format), dst ? static_cast<std::byte*>(dst) - probe.at : -1, comps * 4});
+    }
+  }
+
+  // ---- vertex shading
+  auto shadeVertex = [&](InvocationStorage& vsInv, uint32_t vertexIndex, uint32_t instance, glm::vec4* out) {
     vsm.construct(vsInv.at, b, nullptr);
     VertexInvocation& vi = *vsm.vertex(vsInv.at);
     vi.gl_VertexID = int32_t(vertexIndex);
     vi.gl_InstanceID = int32_t(instance - call.firstInstance);
     vi.SPIRV_Cross_BaseInstance = int32_t(call.firstInstance);
     vi.SPIRV_Cross_BaseVertex = call.vertexOffset;
-    for (const auto& a : p.desc.vertexLayout.attributes) {
-      const auto& layout = p.desc.vertexLayout.buffers[a.buffer];
-      const auto& vb = s.vertexBuffers[a.buffer];
-      if (!vb.buffer) throw Error("cpu backend: draw with vertex buffer slot " + std::to_string(a.buffer) + " unbound");
-      const uint64_t element = layout.perInstance ? instance : vertexIndex;
-      const uint64_t at = vb.offset + element * layout.stride + a.offset;
+    for (const Attribute& a : attributes) {
+      const uint64_t at = a.base + uint64_t(a.perInstance ? instance : vertexIndex) * a.stride;
       std::array<uint32_t, 4> w{};
-      if (at + vertexFormatBytes(a.format) > vb.buffer->memory.size) {
+      if (at + a.bytes > a.buffer->memory.size) {
         if (diag.enabled)
-          diag.report("squall-cpu-out-of-bounds: vertex attribute " + std::to_string(a.location) + " of vertex " +
-                      std::to_string(vertexIndex) + " reads past the end of buffer '" + vb.buffer->name + "'");
+          diag.report("squall-cpu-out-of-bounds: vertex attribute " + std::to_string(a.a->location) + " of vertex " +
+                      std::to_string(vertexIndex) + " reads past the end of buffer '" + a.buffer->name + "'");
       } else {
-        w = fetchAttribute(a.format, vb.buffer->memory.data() + at);
+        w = fetchAttribute(a.a->format, a.buffer->memory.data() + at);
       }
-      if (void* dst = vsm.input(vsInv.at, a.location)) {
-        uint32_t comps = 4;
-        for (const auto& in : vsRefl.inputs)
-          if (in.location == a.location) comps = in.components;
-        std::memcpy(dst, w.data(), comps * 4);
-      }
+      if (a.dst >= 0) std::memcpy(vsInv.at + a.dst, w.data(), a.dstBytes);
     }
     squall::cpu::setInvocation("vertex", glm::ivec3(int32_t(vertexIndex), int32_t(instance), 0));
     vsm.main(vsInv.at);
-    out.clip = vi.gl_Position;
-    for (const auto& o : vsRefl.outputs)
-      for (uint32_t k = 0; k < o.locations && o.location + k < kMaxVaryings; ++k)
-        if (const void* src = vsm.output(vsInv.at, o.location + k)) std::memcpy(static_cast<void*>(&out.v[o.location + k]), src, o.components * 4);
+    out[0] = vi.gl_Position;
+    for (const Slot& o : vsOut) std::memcpy(static_cast<void*>(&out[1 + o.location]), vsInv.at + o.offset, o.bytes);
     vsm.destroy(vsInv.at);
-    return out;
   };
 
-  // ---- indices
-  auto vertexIndex = [&](uint32_t i) -> uint32_t {
-    if (!call.indexed) return call.first + i;
+  // ---- indices: the vertex index of each position of the draw
+  std::vector<uint32_t> indices(call.count);
+  if (!call.indexed) {
+    for (uint32_t i = 0; i < call.count; ++i) indices[i] = call.first + i;
+  } else {
     const auto& ib = s.indexBuffer;
     const uint32_t size = ib.type == rhi::IndexType::Uint16 ? 2 : 4;
-    const uint64_t at = ib.offset + uint64_t(call.first + i) * size;
-    uint32_t index = 0;
-    if (at + size > ib.buffer->memory.size) {
-      if (diag.enabled) diag.report("squall-cpu-out-of-bounds: index " + std::to_string(call.first + i) +
-                                    " past the end of index buffer '" + ib.buffer->name + "'");
-    } else {
-      std::memcpy(&index, ib.buffer->memory.data() + at, size);
+    const std::byte* data = ib.buffer->memory.data();
+    for (uint32_t i = 0; i < call.count; ++i) {
+      const uint64_t at = ib.offset + uint64_t(call.first + i) * size;
+      uint32_t index = 0;
+      if (at + size > ib.buffer->memory.size) {
+        if (diag.enabled)
+          diag.report("squall-cpu-out-of-bounds: index " + std::to_string(call.first + i) +
+                      " past the end of index buffer '" + ib.buffer->name + "'");
+      } else {
+        std::memcpy(&index, data + at, size);
+      }
+      indices[i] = uint32_t(int64_t(index) + call.vertexOffset);
     }
-    return uint32_t(int64_t(index) + call.vertexOffset);
-  };
+  }
+  // Post-transform cache: each distinct vertex of an indexed draw is shaded once (slot[i]: the
+  // position's shaded vertex). Where the indices span too wide a range for a dense table, every
+  // position is shaded (a vertex shader has no side effects the result could depend on).
+  std::vector<uint32_t> unique, slot;
+  if (call.indexed && call.count > 0) {
+    const auto [lo, hi] = std::minmax_element(indices.begin(), indices.end());
+    const uint64_t range = uint64_t(*hi) - *lo + 1;
+    if (range <= 4ull * call.count + 1024) {
+      std::vector<uint32_t> table(range, ~0u);
+      slot.resize(call.count);
+      for (uint32_t i = 0; i < call.count; ++i) {
+        uint32_t& t = table[indices[i] - *lo];
+        if (t == ~0u) {
+          t = uint32_t(unique.size());
+          unique.push_back(indices[i]);
+        }
+        slot[i] = t;
+      }
+    }
+  }
+  const std::vector<uint32_t>& shadeList = slot.empty() ? indices : unique;
 
   // ---- render state
   const float vx = s.viewport.x, vy = s.viewport.y, vw = s.viewport.width, vh = s.viewport.height;
@@ -265,30 +364,41 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
   y1 = std::min(y1, int32_t(std::ceil(vy + vh)));
   if (x0 >= x1 || y0 >= y1) return;
 
-  // Which FS inputs are flat; VS outputs arrive by location.
-  std::array<bool, kMaxVaryings> flat{};
-  std::vector<const rhi::InterfaceVariable*> fsInputs;
-  if (fsm)
-    for (const auto& in : p.fs->reflection.inputs) {
-      fsInputs.push_back(&in);
-      for (uint32_t k = 0; k < in.locations && in.location + k < kMaxVaryings; ++k)
-        flat[in.location + k] = in.flat || in.type != rhi::ScalarType::Float;
+  std::vector<TargetOp> targets;
+  if (fsm) {
+    InvocationStorage probe(*fsm);
+    for (size_t t = 0; t < s.colors.size(); ++t) {
+      const auto& target = s.colors[t];
+      if (!target.texture) continue;
+      const void* src = fsm->output(probe.at, uint32_t(t));
+      if (!src) continue;
+      uint32_t comps = 4;
+      for (const auto& o : p.fs->reflection.outputs)
+        if (o.location == t) comps = o.components;
+      const rhi::Format f = target.texture->data.format;
+      const auto kind = rhi::formatInfo(f).kind;
+      const auto& blend = p.desc.colorTargets[t].blend;
+      targets.push_back({&target, f, squall::cpu::texelLoader(f), rhi::isIntegerFormat(f),
+                         kind == rhi::FormatKind::Unorm || kind == rhi::FormatKind::Srgb, kind == rhi::FormatKind::Snorm,
+                         blend, static_cast<const std::byte*>(src) - probe.at, comps * 4,
+                         blend.enabled || (blend.writeMask & 0xF) != 0xF});
     }
-
+  }
+  const squall::cpu::TexelLoader loadDepth =
+      s.depth ? squall::cpu::texelLoader(s.depthFormat) : nullptr;
 
   // ---- one triangle in screen space
   // Rasterizes a triangle inside the tile [x0, x1) x [y0, y1) (even-aligned: quads never straddle).
-  auto rasterTriangle = [&](const Vertex& a, const Vertex& bv, const Vertex& c, const Vertex& provoking, bool frontFacing,
-                            int32_t x0, int32_t y0, int32_t x1, int32_t y1, InvocationStorage* fsStore) {
+  auto rasterTriangle = [&](const SetupTriangle& tri, int32_t x0, int32_t y0, int32_t x1, int32_t y1,
+                            InvocationStorage* fsStore) {
     ScreenVertex sv[3];
-    const Vertex* src[3] = {&a, &bv, &c};
     for (int i = 0; i < 3; ++i) {
-      const glm::vec4& cl = src[i]->clip;
+      const glm::vec4& cl = tri.v[i][0];
       const float iw = 1.0f / cl.w;
       const float xf = vx + (cl.x * iw + 1.0f) * 0.5f * vw;
       const float yf = vy + (cl.y * iw + 1.0f) * 0.5f * vh;
       sv[i] = {int64_t(std::llround(double(xf) * kOne)), int64_t(std::llround(double(yf) * kOne)),
-               zmin + cl.z * iw * (zmax - zmin), iw, src[i]};
+               zmin + cl.z * iw * (zmax - zmin), iw, tri.v[i]};
     }
     int64_t area = (sv[1].x - sv[0].x) * (sv[2].y - sv[0].y) - (sv[1].y - sv[0].y) * (sv[2].x - sv[0].x);
     if (area == 0) return;
@@ -296,6 +406,7 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
       std::swap(sv[1], sv[2]);
       area = -area;
     }
+    const double invArea = 1.0 / double(area);
     // Edge e: from vertex e+1 to e+2 (opposite vertex e); positive inside.
     struct Edge {
       int64_t a, b, c;  // E(x, y) = a*x + b*y + c
@@ -338,8 +449,8 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
         e[k] = edges[k].a * sx + edges[k].b * sy + edges[k].c;
         if (e[k] + edges[k].bias < 0) in = false;
       }
-      return Lane{px, py, in, float(double(e[0]) / double(area)), float(double(e[1]) / double(area)),
-                  float(double(e[2]) / double(area))};
+      return Lane{px, py, in, float(double(e[0]) * invArea), float(double(e[1]) * invArea),
+                  float(double(e[2]) * invArea)};
     };
 
     // Depth as a plane through the vertices (exact when they share a depth).
@@ -347,104 +458,114 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
       return sv[0].z + l.l1 * (sv[1].z - sv[0].z) + l.l2 * (sv[2].z - sv[0].z) + bias;
     };
 
-    auto fillInputs = [&](void* at, const Lane& l) {
+    auto fillInputs = [&](std::byte* at, const Lane& l) {
       FragmentInvocation& fi = *fsm->fragment(at);
       const float w0 = l.l0 * sv[0].invW, w1 = l.l1 * sv[1].invW, w2 = l.l2 * sv[2].invW;
       const float invW = w0 + w1 + w2;
       const float z = planeZ(l);
       fi.gl_FragCoord = glm::vec4(float(l.x) + 0.5f, float(l.y) + 0.5f, z, invW);
-      fi.gl_FrontFacing = frontFacing;
+      fi.gl_FrontFacing = tri.front;
       fi.gl_FragDepth = z;
       fi.gl_HelperInvocation = !l.covered;
-      for (const auto* in : fsInputs)
-        for (uint32_t k = 0; k < in->locations && in->location + k < kMaxVaryings; ++k) {
-          const uint32_t loc = in->location + k;
-          void* dst = fsm->input(at, loc);
-          if (!dst) continue;
-          glm::vec4 v;
-          if (flat[loc]) {
-            v = provoking.v[loc];
-          } else {
-            v = (w0 * sv[0].src->v[loc] + w1 * sv[1].src->v[loc] + w2 * sv[2].src->v[loc]) / invW;
-          }
-          std::memcpy(dst, &v, in->components * 4);
-        }
+      const float p0 = w0 / invW, p1 = w1 / invW, p2 = w2 / invW;
+      for (const Slot& in : fsIn) {
+        const uint32_t loc = in.location;
+        const glm::vec4 v = in.flat ? tri.provoking[1 + loc]
+                                    : p0 * sv[0].src[1 + loc] + p1 * sv[1].src[1 + loc] + p2 * sv[2].src[1 + loc];
+        std::memcpy(at + in.offset, &v, in.bytes);
+      }
     };
 
     // Per-sample operations of a covered lane after its shader ran (or without one).
-    auto output = [&](void* at, const Lane& l, bool discarded) {
-      if (!l.covered || discarded) return;
-      float z = at ? fsm->fragment(at)->gl_FragDepth : planeZ(l);
+    auto output = [&](const std::byte* at, const Lane& l) {
+      float z = at ? fsm->fragment(const_cast<std::byte*>(at))->gl_FragDepth : planeZ(l);
       if (s.depth) {
         z = glm::clamp(z, std::min(zmin, zmax), std::max(zmin, zmax));
         std::byte* dp = s.depth->data.texel(s.depthMip, s.depthLayer, uint32_t(l.x), uint32_t(l.y));
-        const float stored = squall::cpu::loadTexelFloat(s.depthFormat, dp).x;
+        const float stored = loadDepth(dp).x;
         if (p.desc.depth.test && !compare(p.desc.depth.compare, z, stored)) return;
         if (p.desc.depth.write) squall::cpu::storeTexelFloat(s.depthFormat, dp, glm::vec4(z));
       }
       if (!at) return;
-      for (size_t t = 0; t < s.colors.size(); ++t) {
-        const auto& target = s.colors[t];
-        if (!target.texture) continue;
-        const void* srcp = fsm->output(at, uint32_t(t));
-        if (!srcp) continue;
-        const auto& state = p.desc.colorTargets[t].blend;
-        std::byte* cp = target.texture->data.texel(target.mip, target.layer, uint32_t(l.x), uint32_t(l.y));
-        const rhi::Format f = target.texture->data.format;
-        uint32_t comps = 4;
-        for (const auto& o : p.fs->reflection.outputs)
-          if (o.location == t) comps = o.components;
-        if (rhi::isIntegerFormat(f)) {
-          glm::uvec4 v(0, 0, 0, 1), d = squall::cpu::loadTexelUint(f, cp);
-          std::memcpy(static_cast<void*>(&v), srcp, comps * 4);
-          for (int c = 0; c < 4; ++c)
-            if (!(state.writeMask & (1u << c))) v[c] = d[c];
-          squall::cpu::storeTexelUint(f, cp, v);
+      for (const TargetOp& t : targets) {
+        std::byte* cp = t.target->texture->data.texel(t.target->mip, t.target->layer, uint32_t(l.x), uint32_t(l.y));
+        const auto& state = t.blend;
+        if (t.integer) {
+          glm::uvec4 v(0, 0, 0, 1);
+          std::memcpy(static_cast<void*>(&v), at + t.source, t.bytes);
+          if (t.readsDestination) {
+            const glm::uvec4 d = squall::cpu::loadTexelUint(t.format, cp);
+            for (int c = 0; c < 4; ++c)
+              if (!(state.writeMask & (1u << c))) v[c] = d[c];
+          }
+          squall::cpu::storeTexelUint(t.format, cp, v);
           continue;
         }
         glm::vec4 sc(0, 0, 0, 1);
-        std::memcpy(static_cast<void*>(&sc), srcp, comps * 4);
-        const glm::vec4 d = squall::cpu::loadTexelFloat(f, cp);
-        const auto kind = rhi::formatInfo(f).kind;
-        if (kind == rhi::FormatKind::Unorm || kind == rhi::FormatKind::Srgb) sc = glm::clamp(sc, 0.0f, 1.0f);
-        if (kind == rhi::FormatKind::Snorm) sc = glm::clamp(sc, -1.0f, 1.0f);
+        std::memcpy(static_cast<void*>(&sc), at + t.source, t.bytes);
+        if (t.clampUnorm) sc = glm::clamp(sc, 0.0f, 1.0f);
+        if (t.clampSnorm) sc = glm::clamp(sc, -1.0f, 1.0f);
         glm::vec4 r = sc;
-        if (state.enabled) {
-          const glm::vec4 sf(factor(state.srcColor, sc, d)), df(factor(state.dstColor, sc, d));
-          const glm::vec4 sfa(factor(state.srcAlpha, sc, d)), dfa(factor(state.dstAlpha, sc, d));
-          const glm::vec4 rc = blendOp(state.colorOp, sc, sf, d, df);
-          const glm::vec4 ra = blendOp(state.alphaOp, sc, sfa, d, dfa);
-          r = glm::vec4(glm::vec3(rc), ra.a);
+        if (t.readsDestination) {
+          const glm::vec4 d = t.load(cp);
+          if (state.enabled) {
+            const glm::vec4 sf(factor(state.srcColor, sc, d)), df(factor(state.dstColor, sc, d));
+            const glm::vec4 sfa(factor(state.srcAlpha, sc, d)), dfa(factor(state.dstAlpha, sc, d));
+            const glm::vec4 rc = blendOp(state.colorOp, sc, sf, d, df);
+            const glm::vec4 ra = blendOp(state.alphaOp, sc, sfa, d, dfa);
+            r = glm::vec4(glm::vec3(rc), ra.a);
+          }
+          for (int c = 0; c < 4; ++c)
+            if (!(state.writeMask & (1u << c))) r[c] = d[c];
         }
-        for (int c = 0; c < 4; ++c)
-          if (!(state.writeMask & (1u << c))) r[c] = d[c];
-        squall::cpu::storeTexelFloat(f, cp, r);
+        squall::cpu::storeTexelFloat(t.format, cp, r);
       }
     };
 
-    auto fillTrampoline = [](void* self, void* at, const Lane& l) { (*static_cast<decltype(fillInputs)*>(self))(at, l); };
+    // One lane: its inputs, its shader, and (unless it discarded) its per-sample operations.
+    struct Quad {
+      decltype(fillInputs)* fill;
+      const ShaderModule* fsm;
+      const Bindings* b;
+      InvocationStorage* store;
+      Lane lanes[4];
+      bool discarded[4];
+    };
+    auto runLane = [](Quad& q, uint32_t i) {
+      std::byte* at = q.store[i].at;
+      q.fsm->construct(at, *q.b, nullptr);
+      (*q.fill)(at, q.lanes[i]);
+      squall::cpu::setInvocation("fragment", glm::ivec3(q.lanes[i].x, q.lanes[i].y, 0), !q.lanes[i].covered);
+      try {
+        q.fsm->main(at);
+      } catch (const Discard&) {
+        q.discarded[i] = true;
+      }
+    };
 
     for (int32_t qy = by0; qy <= by1; qy += 2)
       for (int32_t qx = bx0; qx <= bx1; qx += 2) {
-        QuadContext q{fsm, &b, fsStore, {laneAt(qx, qy), laneAt(qx + 1, qy), laneAt(qx, qy + 1), laneAt(qx + 1, qy + 1)},
-                      {false, false, false, false}, fillTrampoline, &fillInputs};
+        Quad q{&fillInputs, fsm, &b, fsStore,
+               {laneAt(qx, qy), laneAt(qx + 1, qy), laneAt(qx, qy + 1), laneAt(qx + 1, qy + 1)},
+               {false, false, false, false}};
         if (!(q.lanes[0].covered || q.lanes[1].covered || q.lanes[2].covered || q.lanes[3].covered)) continue;
         if (!fsm) {
-          for (const Lane& l : q.lanes) output(nullptr, l, false);
+          for (const Lane& l : q.lanes)
+            if (l.covered) output(nullptr, l);
           continue;
         }
         if (fsm->usesDerivatives) {
-          squall::cpu::runLockstep(4, [](void* c, uint32_t i) { runQuadLane(*static_cast<QuadContext*>(c), i); }, &q,
-                                   false);
+          squall::cpu::runLockstep(
+              4, [](void* c, uint32_t i) { decltype(runLane)()(*static_cast<Quad*>(c), i); }, &q, false);
           for (uint32_t i = 0; i < 4; ++i) {
-            output(fsStore[i].at, q.lanes[i], q.discarded[i]);
+            if (q.lanes[i].covered && !q.discarded[i]) output(fsStore[i].at, q.lanes[i]);
             fsm->destroy(fsStore[i].at);
           }
         } else {
           for (uint32_t i = 0; i < 4; ++i) {
             if (!q.lanes[i].covered) continue;
-            runQuadLane(q, i);
-            output(fsStore[i].at, q.lanes[i], q.discarded[i]);
+            runLane(q, i);
+            if (!q.discarded[i]) output(fsStore[i].at, q.lanes[i]);
             fsm->destroy(fsStore[i].at);
           }
         }
@@ -454,226 +575,221 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
   // ---- fragments: triangles are set up in order, in batches; each batch is rasterized tile by
   // tile over the workers, every tile taking the batch's triangles in order. A pixel belongs to
   // one tile, so its result does not depend on the thread count.
-  struct SetupTriangle {
-    Vertex a, b, c, provoking;
-    bool front;
-    int32_t bx0, by0, bx1, by1;  // pixel bounds (inclusive, one pixel of margin)
-  };
   std::vector<SetupTriangle> tris;
+  // Vertices that triangles of the batch point at: shaded vertices of earlier instances or
+  // geometry-shader waves, and clipped polygons (std::deque: stable addresses).
+  std::vector<VertexArray> retired;
+  std::deque<Vertex> clipped;
   const int32_t tilesX = (x1 - (x0 & ~1) + kTile - 1) / kTile, tilesY = (y1 - (y0 & ~1) + kTile - 1) / kTile;
   std::vector<std::vector<uint32_t>> bins(size_t(tilesX) * size_t(tilesY));
   auto flush = [&] {
-    if (tris.empty()) return;
-    // Bin the batch: each tile's triangles, in order.
-    for (auto& bin : bins) bin.clear();
-    const int32_t ox = x0 & ~1, oy = y0 & ~1;
-    for (uint32_t i = 0; i < tris.size(); ++i) {
-      const SetupTriangle& tr = tris[i];
-      const int32_t tx0 = std::max(0, (std::max(tr.bx0, x0) - ox) / kTile);
-      const int32_t ty0 = std::max(0, (std::max(tr.by0, y0) - oy) / kTile);
-      const int32_t tx1 = std::min(tilesX - 1, (std::min(tr.bx1, x1 - 1) - ox) / kTile);
-      const int32_t ty1 = std::min(tilesY - 1, (std::min(tr.by1, y1 - 1) - oy) / kTile);
-      for (int32_t ty = ty0; ty <= ty1; ++ty)
-        for (int32_t tx = tx0; tx <= tx1; ++tx) bins[size_t(ty) * size_t(tilesX) + size_t(tx)].push_back(i);
-    }
-    device_.pool.parallelFor(uint32_t(tilesX * tilesY), [&](uint32_t first, uint32_t count) {
-      InvocationStorage* fsStore = nullptr;
-      std::vector<InvocationStorage> lanes;
-      if (fsm) {
-        lanes.reserve(4);
-        for (int i = 0; i < 4; ++i) lanes.emplace_back(*fsm);
-        fsStore = lanes.data();
+    if (!tris.empty()) {
+      // Bin the batch: each tile's triangles, in order.
+      for (auto& bin : bins) bin.clear();
+      const int32_t ox = x0 & ~1, oy = y0 & ~1;
+      for (uint32_t i = 0; i < tris.size(); ++i) {
+        const SetupTriangle& tr = tris[i];
+        const int32_t tx0 = std::max(0, (std::max(tr.bx0, x0) - ox) / kTile);
+        const int32_t ty0 = std::max(0, (std::max(tr.by0, y0) - oy) / kTile);
+        const int32_t tx1 = std::min(tilesX - 1, (std::min(tr.bx1, x1 - 1) - ox) / kTile);
+        const int32_t ty1 = std::min(tilesY - 1, (std::min(tr.by1, y1 - 1) - oy) / kTile);
+        for (int32_t ty = ty0; ty <= ty1; ++ty)
+          for (int32_t tx = tx0; tx <= tx1; ++tx) bins[size_t(ty) * size_t(tilesX) + size_t(tx)].push_back(i);
       }
-      const std::unique_ptr<squall::cpu::ExecutionScope> scope =
-          fsm ? std::make_unique<squall::cpu::ExecutionScope>(*fsm, b, diag) : nullptr;
-      for (uint32_t t = first; t < first + count; ++t) {
-        const int32_t tx0 = (x0 & ~1) + int32_t(t % uint32_t(tilesX)) * kTile;
-        const int32_t ty0 = (y0 & ~1) + int32_t(t / uint32_t(tilesX)) * kTile;
-        const int32_t cx0 = std::max(tx0, x0), cy0 = std::max(ty0, y0);
-        const int32_t cx1 = std::min(tx0 + kTile, x1), cy1 = std::min(ty0 + kTile, y1);
-        for (uint32_t i : bins[t]) {
-          const SetupTriangle& tr = tris[i];
-          rasterTriangle(tr.a, tr.b, tr.c, tr.provoking, tr.front, cx0, cy0, cx1, cy1, fsStore);
+      pool.parallelFor(uint32_t(tilesX * tilesY), [&](uint32_t first, uint32_t count) {
+        InvocationStorage* fsStore = nullptr;
+        std::vector<InvocationStorage> lanes;
+        if (fsm) {
+          lanes.reserve(4);
+          for (int i = 0; i < 4; ++i) lanes.emplace_back(*fsm);
+          fsStore = lanes.data();
         }
-      }
-    });
-    tris.clear();
+        const std::unique_ptr<squall::cpu::ExecutionScope> scope =
+            fsm ? std::make_unique<squall::cpu::ExecutionScope>(*fsm, b, diag) : nullptr;
+        for (uint32_t t = first; t < first + count; ++t) {
+          const int32_t tx0 = (x0 & ~1) + int32_t(t % uint32_t(tilesX)) * kTile;
+          const int32_t ty0 = (y0 & ~1) + int32_t(t / uint32_t(tilesX)) * kTile;
+          const int32_t cx0 = std::max(tx0, x0), cy0 = std::max(ty0, y0);
+          const int32_t cx1 = std::min(tx0 + kTile, x1), cy1 = std::min(ty0 + kTile, y1);
+          for (uint32_t i : bins[t]) rasterTriangle(tris[i], cx0, cy0, cx1, cy1, fsStore);
+        }
+      });
+      tris.clear();
+    }
+    retired.clear();
+    clipped.clear();
   };
 
   // ---- assembly, clipping, culling
   const glm::vec4 planes[6] = {{0, 0, 1, 0}, {0, 0, -1, 1}, {1, 0, 0, kGuardBand}, {-1, 0, 0, kGuardBand},
                                {0, 1, 0, kGuardBand}, {0, -1, 0, kGuardBand}};
-  auto triangle = [&](const Vertex& a, const Vertex& bv, const Vertex& c) {
-    std::vector<Vertex> poly{a, bv, c};
-    for (const auto& pl : planes) {
-      bool allIn = true;
-      for (const auto& v : poly) allIn = allIn && glm::dot(pl, v.clip) >= 0;
-      if (!allIn) poly = clipPlane(poly, pl);
-      if (poly.size() < 3) return;
+  auto toScreen = [&](const glm::vec4& c) {
+    return glm::dvec2(vx + (double(c.x) / c.w + 1) * 0.5 * vw, vy + (double(c.y) / c.w + 1) * 0.5 * vh);
+  };
+  // A triangle in clip space (a provoking): clipped, culled, set up, and queued; the batch is
+  // rasterized when full (only between triangles: a clipped polygon's vertices stay alive).
+  auto triangle = [&](VertexRef a, VertexRef bv, VertexRef c) {
+    const VertexRef in[3] = {a, bv, c};
+    uint32_t outside = 0;  // planes some vertex is outside of
+    for (uint32_t k = 0; k < 6; ++k)
+      for (VertexRef v : in)
+        if (glm::dot(planes[k], v[0]) < 0) outside |= 1u << k;
+    const VertexRef* poly = in;
+    size_t n = 3;
+    std::vector<VertexRef> clippedPoly;
+    if (outside) {
+      std::vector<Vertex> verts(3);
+      for (int i = 0; i < 3; ++i) std::copy(in[i], in[i] + 1 + varyings, verts[size_t(i)].w.begin());
+      for (uint32_t k = 0; k < 6; ++k) {
+        if (!(outside & (1u << k))) continue;
+        verts = clipPlane(verts, planes[k], varyings);
+        if (verts.size() < 3) return;
+      }
+      for (const Vertex& v : verts) clippedPoly.push_back(clipped.emplace_back(v).w.data());
+      poly = clippedPoly.data();
+      n = clippedPoly.size();
     }
     // Facing from the whole (clipped) polygon's area in framebuffer space.
     double area2 = 0;
-    for (size_t i = 0; i < poly.size(); ++i) {
-      const auto& p0 = poly[i].clip;
-      const auto& p1 = poly[(i + 1) % poly.size()].clip;
-      const double ax = vx + (p0.x / p0.w + 1) * 0.5 * vw, ay = vy + (p0.y / p0.w + 1) * 0.5 * vh;
-      const double bx = vx + (p1.x / p1.w + 1) * 0.5 * vw, by = vy + (p1.y / p1.w + 1) * 0.5 * vh;
-      area2 += ax * by - bx * ay;
+    glm::dvec2 lo(1e300), hi(-1e300);
+    for (size_t i = 0; i < n; ++i) {
+      const glm::dvec2 p0 = toScreen(poly[i][0]), p1 = toScreen(poly[(i + 1) % n][0]);
+      area2 += p0.x * p1.y - p1.x * p0.y;
+      lo = glm::min(lo, p0);
+      hi = glm::max(hi, p0);
     }
     // Vulkan: a = -area2 / 2; a > 0 is counter-clockwise.
     const bool ccw = area2 < 0;
     const bool front = ccw == (p.desc.frontFace == rhi::FrontFace::CounterClockwise);
     if (p.desc.cull == rhi::CullMode::Back && !front) return;
     if (p.desc.cull == rhi::CullMode::Front && front) return;
-    float fx0 = 1e30f, fy0 = 1e30f, fx1 = -1e30f, fy1 = -1e30f;
-    for (const auto& v : poly) {
-      const float xf = vx + (v.clip.x / v.clip.w + 1.0f) * 0.5f * vw, yf = vy + (v.clip.y / v.clip.w + 1.0f) * 0.5f * vh;
-      fx0 = std::min(fx0, xf), fx1 = std::max(fx1, xf), fy0 = std::min(fy0, yf), fy1 = std::max(fy1, yf);
-    }
-    const int32_t bx0 = int32_t(std::floor(fx0)) - 1, by0 = int32_t(std::floor(fy0)) - 1;
-    const int32_t bx1 = int32_t(std::ceil(fx1)) + 1, by1 = int32_t(std::ceil(fy1)) + 1;
-    for (size_t i = 1; i + 1 < poly.size(); ++i) {
-      tris.push_back({poly[0], poly[i], poly[i + 1], a, front, bx0, by0, bx1, by1});
-      if (tris.size() >= kTriangleBatch) flush();
-    }
+    const int32_t bx0 = int32_t(std::floor(lo.x)) - 1, by0 = int32_t(std::floor(lo.y)) - 1;
+    const int32_t bx1 = int32_t(std::ceil(hi.x)) + 1, by1 = int32_t(std::ceil(hi.y)) + 1;
+    if (bx1 < x0 || by1 < y0 || bx0 >= x1 || by0 >= y1) return;  // outside the scissor
+    for (size_t i = 1; i + 1 < n; ++i) tris.push_back({{poly[0], poly[i], poly[i + 1]}, a, front, bx0, by0, bx1, by1});
+    if (tris.size() >= kTriangleBatch) flush();
   };
 
-  // ---- geometry shader: each input primitive, its output strips cut into triangles.
-  struct GeometryRun {
-    const ShaderModule* gsm = nullptr;
-    void* at = nullptr;
-    const rhi::ShaderReflection* refl = nullptr;
+  // ---- geometry shader: primitives in waves, each wave's invocations spread over the workers
+  // (each writing its primitives' triangles apart), then the triangles assembled in order.
+  const rhi::ShaderReflection* gsRefl = gsm ? &p.gs->reflection : nullptr;
+  struct GeometryOut {
+    const ShaderModule* gsm;
+    const std::vector<Slot>* out;
+    std::byte* at;
     std::vector<Vertex> strip;
-    std::vector<std::array<Vertex, 3>> triangles;
-  } geo;
-  std::unique_ptr<InvocationStorage> gsInv;
-  if (p.gs) {
-    geo.gsm = p.gs->module;
-    geo.refl = &p.gs->reflection;
-    gsInv = std::make_unique<InvocationStorage>(*geo.gsm);
-    geo.at = gsInv->at;
-  }
-  const squall::cpu::GeometrySink sink{
-      [](void* c) {
-        auto& g = *static_cast<GeometryRun*>(c);
-        Vertex v;
-        v.clip = g.gsm->geometry(g.at)->gl_Position;
-        for (const auto& o : g.refl->outputs)
-          for (uint32_t k = 0; k < o.locations && o.location + k < kMaxVaryings; ++k)
-            if (const void* src = g.gsm->output(g.at, o.location + k))
-              std::memcpy(static_cast<void*>(&v.v[o.location + k]), src, o.components * 4);
-        g.strip.push_back(v);
-        const size_t n = g.strip.size();
-        if (n >= 3) {
-          // Strip triangle i: (i, i+1, i+2), odd ones (i, i+2, i+1); provoking vertex i.
-          const size_t i = n - 3;
-          if (i % 2 == 0)
-            g.triangles.push_back({g.strip[i], g.strip[i + 1], g.strip[i + 2]});
-          else
-            g.triangles.push_back({g.strip[i], g.strip[i + 2], g.strip[i + 1]});
-        }
-      },
-      [](void* c) { static_cast<GeometryRun*>(c)->strip.clear(); }, &geo};
-  auto runGeometry = [&](const Vertex* const* in, uint32_t n, uint32_t primitive) {
-    const ShaderModule& gsm = *geo.gsm;
-    for (uint32_t inv = 0; inv < geo.refl->geometryInvocations; ++inv) {
-      squall::cpu::ExecutionScope scope(gsm, b, diag);
-      gsm.construct(geo.at, b, nullptr);
-      auto& gi = *gsm.geometry(geo.at);
+    VertexArray* vertices;  // this primitive's triangles, 3 vertices each
+  };
+  auto runGeometry = [&](InvocationStorage& gsInv, const VertexRef* in, uint32_t n, uint32_t primitive,
+                         VertexArray& triangles) {
+    GeometryOut g{gsm, &gsOut, gsInv.at, {}, &triangles};
+    const squall::cpu::GeometrySink sink{
+        [](void* c) {
+          auto& g = *static_cast<GeometryOut*>(c);
+          Vertex v;
+          v.w[0] = g.gsm->geometry(g.at)->gl_Position;
+          for (const Slot& o : *g.out) std::memcpy(static_cast<void*>(&v.w[1 + o.location]), g.at + o.offset, o.bytes);
+          g.strip.push_back(v);
+          const size_t k = g.strip.size();
+          if (k >= 3) {
+            // Strip triangle i: (i, i+1, i+2), odd ones (i, i+2, i+1); provoking vertex i.
+            const size_t i = k - 3;
+            g.vertices->append(g.strip[i].w.data());
+            g.vertices->append(g.strip[i % 2 ? i + 2 : i + 1].w.data());
+            g.vertices->append(g.strip[i % 2 ? i + 1 : i + 2].w.data());
+          }
+        },
+        [](void* c) { static_cast<GeometryOut*>(c)->strip.clear(); }, &g};
+    for (uint32_t inv = 0; inv < gsRefl->geometryInvocations; ++inv) {
+      gsm->construct(gsInv.at, b, nullptr);
+      auto& gi = *gsm->geometry(gsInv.at);
       gi.gl_PrimitiveIDIn = int32_t(primitive);
       gi.gl_InvocationID = int32_t(inv);
-      for (uint32_t k = 0; k < n; ++k) gi.gl_in[k].gl_Position = in[k]->clip;
-      for (const auto& i : geo.refl->inputs) {
-        auto* dst = static_cast<std::byte*>(gsm.input(geo.at, i.location));
-        if (!dst) continue;
-        for (uint32_t k = 0; k < n; ++k) std::memcpy(dst + k * i.components * 4, &in[k]->v[i.location], i.components * 4);
-      }
+      for (uint32_t k = 0; k < n; ++k) gi.gl_in[k].gl_Position = in[k][0];
+      for (const Slot& i : gsIn)  // arrays of n vertices, one element per vertex
+        for (uint32_t k = 0; k < n; ++k) std::memcpy(gsInv.at + i.offset + k * i.bytes, &in[k][1 + i.location], i.bytes);
       squall::cpu::setInvocation("geometry primitive", glm::ivec3(int32_t(primitive), int32_t(inv), 0));
-      geo.strip.clear();
-      geo.triangles.clear();
+      g.strip.clear();
       squall::cpu::setGeometrySink(&sink);
       try {
-        gsm.main(geo.at);
+        gsm->main(gsInv.at);
       } catch (...) {
         squall::cpu::setGeometrySink(nullptr);
-        gsm.destroy(geo.at);
+        gsm->destroy(gsInv.at);
         throw;
       }
       squall::cpu::setGeometrySink(nullptr);
-      gsm.destroy(geo.at);
-      for (const auto& t : geo.triangles) triangle(t[0], t[1], t[2]);
+      gsm->destroy(gsInv.at);
     }
   };
 
+  // The vertices (at most 3) of input primitive `prim`, by draw position.
+  auto primitiveCount = [&]() -> uint32_t {
+    switch (p.desc.topology) {
+      case rhi::Topology::Points: return call.count;
+      case rhi::Topology::Lines: return call.count / 2;
+      case rhi::Topology::LineStrip: return call.count > 1 ? call.count - 1 : 0;
+      case rhi::Topology::Triangles: return call.count / 3;
+      case rhi::Topology::TriangleStrip: return call.count > 2 ? call.count - 2 : 0;
+    }
+    return 0;
+  };
+  auto primitive = [&](uint32_t i, uint32_t pos[3]) -> uint32_t {
+    switch (p.desc.topology) {
+      case rhi::Topology::Points: pos[0] = i; return 1;
+      case rhi::Topology::Lines: pos[0] = 2 * i, pos[1] = 2 * i + 1; return 2;
+      case rhi::Topology::LineStrip: pos[0] = i, pos[1] = i + 1; return 2;
+      case rhi::Topology::Triangles: pos[0] = 3 * i, pos[1] = 3 * i + 1, pos[2] = 3 * i + 2; return 3;
+      case rhi::Topology::TriangleStrip: pos[0] = i, pos[1] = i + 1 + i % 2, pos[2] = i + 2 - i % 2; return 3;
+    }
+    return 0;
+  };
+  if (!gsm && p.desc.topology != rhi::Topology::Triangles && p.desc.topology != rhi::Topology::TriangleStrip)
+    throw Error("cpu backend: pipeline '" + p.name + "': only triangle topologies are rasterized yet");
+  const uint32_t primitives = primitiveCount();
+
   for (uint32_t inst = call.firstInstance; inst < call.firstInstance + call.instanceCount; ++inst) {
-    std::vector<Vertex> verts(call.count);
+    VertexArray verts(shadeList.size(), varyings);
     // Vertices in parallel only when there are enough to pay for waking the workers.
     auto shadeRange = [&](uint32_t first, uint32_t count) {
       InvocationStorage vsInv(vsm);
       squall::cpu::ExecutionScope scope(vsm, b, diag);
-      for (uint32_t i = first; i < first + count; ++i) verts[i] = shadeVertex(vsInv, vertexIndex(i), inst);
+      for (uint32_t i = first; i < first + count; ++i) shadeVertex(vsInv, shadeList[i], inst, verts[i]);
     };
-    if (call.count >= 256)
-      device_.pool.parallelFor(call.count, shadeRange);
+    if (verts.size() >= 256)
+      pool.parallelFor(uint32_t(verts.size()), shadeRange);
     else
-      shadeRange(0, call.count);
-    if (p.gs) {
-      const Vertex* in[3];
-      uint32_t primitive = 0;
-      switch (p.desc.topology) {
-        case rhi::Topology::Points:
-          for (uint32_t i = 0; i < call.count; ++i, ++primitive) {
-            in[0] = &verts[i];
-            runGeometry(in, 1, primitive);
+      shadeRange(0, uint32_t(verts.size()));
+    auto vertexAt = [&](uint32_t position) -> VertexRef { return verts[slot.empty() ? position : slot[position]]; };
+
+    if (gsm) {
+      for (uint32_t wave = 0; wave < primitives; wave += kGeometryWave) {
+        const uint32_t n = std::min(kGeometryWave, primitives - wave);
+        std::vector<VertexArray> out(n, VertexArray(0, varyings));  // each primitive's triangles
+        pool.parallelFor(n, [&](uint32_t first, uint32_t count) {
+          InvocationStorage gsInv(*gsm);
+          squall::cpu::ExecutionScope scope(*gsm, b, diag);
+          for (uint32_t i = first; i < first + count; ++i) {
+            uint32_t pos[3] = {0, 0, 0};
+            VertexRef in[3];
+            const uint32_t k = primitive(wave + i, pos);
+            for (uint32_t j = 0; j < k; ++j) in[j] = vertexAt(pos[j]);
+            runGeometry(gsInv, in, k, wave + i, out[i]);
           }
-          break;
-        case rhi::Topology::Lines:
-          for (uint32_t i = 0; i + 1 < call.count; i += 2, ++primitive) {
-            in[0] = &verts[i];
-            in[1] = &verts[i + 1];
-            runGeometry(in, 2, primitive);
-          }
-          break;
-        case rhi::Topology::LineStrip:
-          for (uint32_t i = 0; i + 1 < call.count; ++i, ++primitive) {
-            in[0] = &verts[i];
-            in[1] = &verts[i + 1];
-            runGeometry(in, 2, primitive);
-          }
-          break;
-        case rhi::Topology::Triangles:
-          for (uint32_t i = 0; i + 2 < call.count; i += 3, ++primitive) {
-            in[0] = &verts[i];
-            in[1] = &verts[i + 1];
-            in[2] = &verts[i + 2];
-            runGeometry(in, 3, primitive);
-          }
-          break;
-        case rhi::Topology::TriangleStrip:
-          for (uint32_t i = 0; i + 2 < call.count; ++i, ++primitive) {
-            in[0] = &verts[i];
-            in[1] = &verts[i + 1 + i % 2];
-            in[2] = &verts[i + 2 - i % 2];
-            runGeometry(in, 3, primitive);
-          }
-          break;
-      }
-      continue;
-    }
-    switch (p.desc.topology) {
-      case rhi::Topology::Triangles:
-        for (uint32_t i = 0; i + 2 < call.count; i += 3) triangle(verts[i], verts[i + 1], verts[i + 2]);
-        break;
-      case rhi::Topology::TriangleStrip:
-        for (uint32_t i = 0; i + 2 < call.count; ++i) {
-          if (i % 2 == 0)
-            triangle(verts[i], verts[i + 1], verts[i + 2]);
-          else
-            triangle(verts[i], verts[i + 2], verts[i + 1]);
+        });
+        for (auto& tri : out) {
+          for (size_t j = 0; j + 2 < tri.size(); j += 3) triangle(tri[j], tri[j + 1], tri[j + 2]);
+          retired.push_back(std::move(tri));
         }
-        break;
-      default: throw Error("cpu backend: pipeline '" + p.name + "': only triangle topologies are rasterized yet");
+      }
+    } else {
+      for (uint32_t i = 0; i < primitives; ++i) {
+        uint32_t pos[3] = {0, 0, 0};
+        primitive(i, pos);
+        triangle(vertexAt(pos[0]), vertexAt(pos[1]), vertexAt(pos[2]));
+      }
     }
+    retired.push_back(std::move(verts));
   }
   flush();
 }

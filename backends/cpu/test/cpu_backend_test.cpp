@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <cstring>
 #include <algorithm>
 #include <random>
@@ -173,3 +175,38 @@ TEST(CpuBackend, TranslatedModulesDescribeThemselves) {
 
 }  // namespace
 }  // namespace squall::rhi
+
+namespace squall::cpu {
+namespace {
+
+// The runtime's inline sin/cos against double-precision libm: its absolute error over a dense
+// sweep of [-2^15, 2^15] and a geometric one up to 10^12 (Vulkan allows 2^-11 in [-pi, pi]),
+// near the quadrant boundaries,
+// where the reduction is hardest; NaN and infinities give NaN.
+TEST(CpuRuntime, SinAndCosAreAccurateOverTheReducedRange) {
+  double worstSin = 0, worstCos = 0;
+  auto check = [&](float x) {
+    worstSin = std::max(worstSin, std::abs(double(glsl::sin(x)) - std::sin(double(x))));
+    worstCos = std::max(worstCos, std::abs(double(glsl::cos(x)) - std::cos(double(x))));
+  };
+  for (float x = -32768.0f; x < 32768.0f; x += 0.0137f) check(x);
+  for (float x = 32768.0f; x < 1e12f; x *= 1.0001f) check(x), check(-x);  // SAO-style spins
+  for (int k = -20000; k <= 20000; ++k) {
+    const float centre = float(k * 1.5707963267948966);
+    check(std::nextafter(centre, -1e9f));
+    check(centre);
+    check(std::nextafter(centre, 1e9f));
+  }
+  EXPECT_LT(worstSin, 1e-6);  // a few float ulps of 1 (measured 4.9e-7)
+  EXPECT_LT(worstCos, 1e-6);
+  EXPECT_EQ(glsl::sin(0.0f), 0.0f);
+  EXPECT_EQ(glsl::cos(0.0f), 1.0f);
+  EXPECT_TRUE(std::isnan(glsl::sin(std::numeric_limits<float>::quiet_NaN())));
+  EXPECT_TRUE(std::isnan(glsl::cos(std::numeric_limits<float>::infinity())));
+  const glm::vec3 v = glsl::sin(glm::vec3(0.5f, 1.0f, 1e13f));  // the last one through libm
+  EXPECT_NEAR(v.z, std::sin(double(1e13f)), 1e-6);
+  EXPECT_NEAR(v.x, std::sin(0.5), 1e-7);
+}
+
+}  // namespace
+}  // namespace squall::cpu

@@ -1,7 +1,7 @@
 // Filtering as Vulkan specifies it: texel-space coordinates u = s * size - 0.5 for linear
 // filtering, floor(s * size) for nearest; address modes per axis; mip selection by LOD clamped
 // to the sampler's range and the binding's mips; depth compare before filtering.
-#include <squall/cpu/shader.h>
+#include "texel_decode.h"
 
 #include <cmath>
 #include <string>
@@ -10,7 +10,7 @@ namespace squall::cpu::detail {
 
 namespace {
 
-int wrap(int i, int size, rhi::AddressMode mode) {
+inline int wrap(int i, int size, rhi::AddressMode mode) {
   switch (mode) {
     case rhi::AddressMode::Repeat: {
       const int r = i % size;
@@ -52,11 +52,43 @@ uint32_t cubeFace(glm::vec3 d, glm::vec2& st) {
   return face;
 }
 
+// Texel decoders: one format's, inline (the formats render targets and the frame sample), or
+// any format's through its function.
+template <rhi::Format F>
+struct Decode {
+  glm::vec4 operator()(const std::byte* p) const { return texel::loadAs<F>(p); }
+};
+struct DecodeAny {
+  TexelLoader load;
+  glm::vec4 operator()(const std::byte* p) const { return load(p); }
+};
+
+template <class Fn>
+auto withDecoder(rhi::Format f, Fn&& fn) {
+  using rhi::Format;
+  switch (f) {
+    case Format::R8Unorm: return fn(Decode<Format::R8Unorm>{});
+    case Format::RG8Unorm: return fn(Decode<Format::RG8Unorm>{});
+    case Format::RGBA8Unorm: return fn(Decode<Format::RGBA8Unorm>{});
+    case Format::RGBA8Srgb: return fn(Decode<Format::RGBA8Srgb>{});
+    case Format::R16F: return fn(Decode<Format::R16F>{});
+    case Format::RG16F: return fn(Decode<Format::RG16F>{});
+    case Format::RGBA16F: return fn(Decode<Format::RGBA16F>{});
+    case Format::R11G11B10F: return fn(Decode<Format::R11G11B10F>{});
+    case Format::R32F: return fn(Decode<Format::R32F>{});
+    case Format::RGBA32F: return fn(Decode<Format::RGBA32F>{});
+    case Format::D32F: return fn(Decode<Format::D32F>{});
+    default: return fn(DecodeAny{texelLoader(f)});
+  }
+}
+
+template <class Load>
 struct Lookup {
   const TextureBinding& b;
   const TextureData& t;
   bool compare;
   float ref;
+  Load load;
 
   float compareOne(float d) const {
     bool pass = false;
@@ -73,10 +105,13 @@ struct Lookup {
     return pass ? 1.0f : 0.0f;
   }
 
-  glm::vec4 fetch(uint32_t mip, uint32_t layer, int x, int y) const {
-    glm::vec4 v = loadTexelFloat(t.format, t.texel(mip, layer, uint32_t(x), uint32_t(y)));
+  glm::vec4 fetch(const std::byte* p) const {
+    glm::vec4 v = load(p);
     if (compare) v = glm::vec4(compareOne(v.x), 0, 0, 1);
     return v;
+  }
+  glm::vec4 fetch(uint32_t mip, uint32_t layer, int x, int y) const {
+    return fetch(t.texel(mip, layer, uint32_t(x), uint32_t(y)));
   }
 
   // One mip level: 2D (with a layer) or 3D (z normalized).
@@ -95,8 +130,11 @@ struct Lookup {
     const int x0 = wrap(int(fu), w, s.addressU), x1 = wrap(int(fu) + 1, w, s.addressU);
     const int y0 = wrap(int(fv), h, s.addressV), y1 = wrap(int(fv) + 1, h, s.addressV);
     auto bilinear = [&](uint32_t z) {
-      const glm::vec4 a = glm::mix(fetch(mip, z, x0, y0), fetch(mip, z, x1, y0), au);
-      const glm::vec4 bb = glm::mix(fetch(mip, z, x0, y1), fetch(mip, z, x1, y1), au);
+      const std::byte* r0 = t.texel(mip, z, 0, uint32_t(y0));
+      const std::byte* r1 = t.texel(mip, z, 0, uint32_t(y1));
+      const size_t c0 = size_t(x0) * t.texelBytes, c1 = size_t(x1) * t.texelBytes;
+      const glm::vec4 a = glm::mix(fetch(r0 + c0), fetch(r0 + c1), au);
+      const glm::vec4 bb = glm::mix(fetch(r1 + c0), fetch(r1 + c1), au);
       return glm::mix(a, bb, av);
     };
     if (!is3d) return bilinear(layer);
@@ -142,13 +180,17 @@ struct Lookup {
 }  // namespace
 
 glm::vec4 sampleFloat(const TextureBinding& b, glm::vec3 coord, float lod, bool cube) {
-  return Lookup{b, *b.texture, false, 0.0f}.sample(coord, lod, cube);
+  return withDecoder(b.texture->format, [&](auto load) {
+    return Lookup<decltype(load)>{b, *b.texture, false, 0.0f, load}.sample(coord, lod, cube);
+  });
 }
 
 float sampleCompare(const TextureBinding& b, glm::vec3 coord, float ref, float lod, bool cube) {
   // D16/D32F references are clamped to [0, 1] (Vulkan: for unorm formats; D32F too in GL).
   if (b.texture->format == rhi::Format::D16Unorm) ref = glm::clamp(ref, 0.0f, 1.0f);
-  return Lookup{b, *b.texture, true, ref}.sample(coord, lod, cube).x;
+  return withDecoder(b.texture->format, [&](auto load) {
+    return Lookup<decltype(load)>{b, *b.texture, true, ref, load}.sample(coord, lod, cube).x;
+  });
 }
 
 std::byte* imageTexel(const TextureBinding& b, glm::ivec3 c, const char* op) {

@@ -1,18 +1,22 @@
 // Texel encodings of every rhi::Format, as Vulkan defines the conversions (round to nearest
 // for normalized formats, IEEE half and the 11/11/10 packed floats).
-#include <squall/cpu/shader.h>
+#include "texel_decode.h"
 
 #include <glm/gtc/packing.hpp>
 
+#include <array>
 #include <cmath>
+#include <utility>
 
 namespace squall::cpu {
 
 namespace {
 
 using rhi::Format;
+using texel::loadAs;
+using texel::read;
+using texel::srgbToLinear;
 
-float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 float linearToSrgb(float l) {
   l = glm::clamp(l, 0.0f, 1.0f);
   return l <= 0.0031308f ? l * 12.92f : 1.055f * std::pow(l, 1.0f / 2.4f) - 0.055f;
@@ -20,45 +24,22 @@ float linearToSrgb(float l) {
 
 uint8_t unorm8(float v) { return uint8_t(std::lrint(glm::clamp(v, 0.0f, 1.0f) * 255.0f)); }
 int8_t snorm8(float v) { return int8_t(std::lrint(glm::clamp(v, -1.0f, 1.0f) * 127.0f)); }
-float fromSnorm8(int8_t c) { return glm::max(float(c) / 127.0f, -1.0f); }
 
-template <class T>
-T read(const std::byte* p, size_t i = 0) {
-  T v;
-  std::memcpy(&v, p + i * sizeof(T), sizeof(T));
-  return v;
-}
 template <class T>
 void write(std::byte* p, T v, size_t i = 0) {
   std::memcpy(p + i * sizeof(T), &v, sizeof(T));
 }
 
+template <size_t... I>
+constexpr std::array<TexelLoader, sizeof...(I)> loaderTable(std::index_sequence<I...>) {
+  return {&loadAs<Format(I)>...};
+}
+constexpr auto kLoaders = loaderTable(std::make_index_sequence<rhi::kFormatCount>());
 }  // namespace
 
-glm::vec4 loadTexelFloat(Format f, const std::byte* p) {
-  const auto u8 = [&](int i) { return float(read<uint8_t>(p, i)) / 255.0f; };
-  const auto s8 = [&](int i) { return fromSnorm8(read<int8_t>(p, i)); };
-  const auto h = [&](int i) { return glm::unpackHalf1x16(read<uint16_t>(p, i)); };
-  const auto f32 = [&](int i) { return read<float>(p, i); };
-  switch (f) {
-    case Format::R8Unorm: return {u8(0), 0, 0, 1};
-    case Format::R8Snorm: return {s8(0), 0, 0, 1};
-    case Format::RG8Unorm: return {u8(0), u8(1), 0, 1};
-    case Format::RG8Snorm: return {s8(0), s8(1), 0, 1};
-    case Format::RGBA8Unorm: return {u8(0), u8(1), u8(2), u8(3)};
-    case Format::RGBA8Srgb: return {srgbToLinear(u8(0)), srgbToLinear(u8(1)), srgbToLinear(u8(2)), u8(3)};
-    case Format::R16F: return {h(0), 0, 0, 1};
-    case Format::RG16F: return {h(0), h(1), 0, 1};
-    case Format::RGBA16F: return {h(0), h(1), h(2), h(3)};
-    case Format::R11G11B10F: return glm::vec4(glm::unpackF2x11_1x10(read<uint32_t>(p)), 1.0f);
-    case Format::R32F:
-    case Format::D32F: return {f32(0), 0, 0, 1};
-    case Format::RG32F: return {f32(0), f32(1), 0, 1};
-    case Format::RGBA32F: return {f32(0), f32(1), f32(2), f32(3)};
-    case Format::D16Unorm: return {float(read<uint16_t>(p)) / 65535.0f, 0, 0, 1};
-    default: return glm::vec4(loadTexelUint(f, p));  // integer formats read as floats: not in GLSL
-  }
-}
+TexelLoader texelLoader(Format f) { return kLoaders[size_t(f)]; }
+
+glm::vec4 loadTexelFloat(Format f, const std::byte* p) { return kLoaders[size_t(f)](p); }
 
 glm::uvec4 loadTexelUint(Format f, const std::byte* p) {
   switch (f) {

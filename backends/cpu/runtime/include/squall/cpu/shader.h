@@ -25,6 +25,7 @@
 
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -154,6 +155,9 @@ struct TextureBinding {
 
 // Texel encodings (texels.cpp): every rhi::Format as float / int / uint vectors.
 glm::vec4 loadTexelFloat(rhi::Format f, const std::byte* p);
+// The decoder loadTexelFloat uses for f (chosen once where many texels of one format are read).
+using TexelLoader = glm::vec4 (*)(const std::byte* p);
+TexelLoader texelLoader(rhi::Format f);
 glm::uvec4 loadTexelUint(rhi::Format f, const std::byte* p);
 void storeTexelFloat(rhi::Format f, std::byte* p, const glm::vec4& v);
 void storeTexelUint(rhi::Format f, std::byte* p, const glm::uvec4& v);
@@ -350,6 +354,56 @@ T atomicMax(T& mem, T v) {
   }
   return old;
 }
+// sin and cos inline, without a call into libm per component (a shader calls them per pixel:
+// an SAO-style pass spends more time in libm's sinf than in its texture taps). Cody-Waite
+// reduction by pi/2 in double (pi/2 in three parts, the first two of 12 bits, so k * part is
+// exact for every |x| < 2^40: spiral-tap shaders feed hashes of the pixel's coordinates), then
+// Cephes' minimax polynomials on [-pi/4, pi/4] in float: absolute error below 1e-6 (measured
+// by the runtime's test; Vulkan allows 2^-11). Larger arguments and NaN go to libm.
+inline void sinCos(float x, float& s, float& c) {
+  const double d = x;
+  if (!(std::abs(d) < 1099511627776.0)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding and subtracting it rounds to integer
+  const double k = (d * 0.63661977236758134308 + kRound) - kRound;
+  const float r = float(((d - k * 1.5703125) - k * 4.837512969970703125e-4) - k * 7.549789954891882e-08);
+  const float r2 = r * r;
+  const float ps = r + r * r2 * (-1.6666654611e-1f + r2 * (8.3321608736e-3f + r2 * -1.9515295891e-4f));
+  const float pc =
+      1.0f - 0.5f * r2 + r2 * r2 * (4.166664568298827e-2f + r2 * (-1.388731625493765e-3f + r2 * 2.443315711809948e-5f));
+  const int q = int(int64_t(k) & 3);
+  s = (q & 1) ? pc : ps;
+  c = (q & 1) ? ps : pc;
+  if (q & 2) s = -s;
+  if ((q + 1) & 2) c = -c;
+}
+
+inline float sin(float x) {
+  float s, c;
+  sinCos(x, s, c);
+  return s;
+}
+inline float cos(float x) {
+  float s, c;
+  sinCos(x, s, c);
+  return c;
+}
+template <length_t L, qualifier Q>
+vec<L, float, Q> sin(const vec<L, float, Q>& v) {
+  vec<L, float, Q> r;
+  for (length_t i = 0; i < L; ++i) r[i] = sin(v[i]);
+  return r;
+}
+template <length_t L, qualifier Q>
+vec<L, float, Q> cos(const vec<L, float, Q>& v) {
+  vec<L, float, Q> r;
+  for (length_t i = 0; i < L; ++i) r[i] = cos(v[i]);
+  return r;
+}
+
 template <class T>
 T atomicCompSwap(T& mem, T compare, T v) {
   std::atomic_ref<T>(mem).compare_exchange_strong(compare, v);
