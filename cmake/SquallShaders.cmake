@@ -66,7 +66,7 @@ function(squall_add_shader_library target)
     target_link_libraries(${target}_cpu PUBLIC squall::cpu_runtime)
     # Generated code: SPIRV-Cross declares what it may not use and names temporaries freely.
     target_compile_options(${target}_cpu PRIVATE -Wno-unused -Wno-unused-parameter -Wno-unused-but-set-variable
-                           $<$<CONFIG:Debug>:-O1>)
+                           $<IF:$<CONFIG:Debug>,-O1,-O3>)  # as the CPU backend's runtime (backends/cpu)
     # Nothing names a translation: only its static registration keeps it, so link it whole.
     target_link_libraries(${target} PUBLIC "$<LINK_LIBRARY:WHOLE_ARCHIVE,${target}_cpu>")
   endif()

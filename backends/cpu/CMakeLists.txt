@@ -18,10 +18,11 @@ add_library(squall_cpu_runtime STATIC
 add_library(squall::cpu_runtime ALIAS squall_cpu_runtime)
 target_include_directories(squall_cpu_runtime PUBLIC runtime/include)
 target_link_libraries(squall_cpu_runtime PUBLIC squall::rhi)
-# The backend's hot code (runtime, rasterizer, translated shaders) is optimized in Debug builds
-# too: the sanitizer builds run every test on it. -O1 keeps it debuggable.
-set(SQUALL_CPU_DEBUG_OPT $<$<CONFIG:Debug>:-O1> CACHE INTERNAL "")
-target_compile_options(squall_cpu_runtime PRIVATE ${SQUALL_CPU_DEBUG_OPT})
+# The backend's hot code (runtime, rasterizer, translated shaders): -O1 in Debug builds (the
+# sanitizer builds run every test on it; -O1 keeps it debuggable), -O3 otherwise (GCC's SLP
+# vectorizer turns GLM's vec4 loops into SSE).
+set(SQUALL_CPU_OPT $<IF:$<CONFIG:Debug>,-O1,-O3> CACHE INTERNAL "")
+target_compile_options(squall_cpu_runtime PRIVATE ${SQUALL_CPU_OPT})
 
 add_library(squall_backend_cpu STATIC
   src/cpu_driver.cpp
@@ -30,7 +31,7 @@ add_library(squall_backend_cpu STATIC
 add_library(squall::backend_cpu ALIAS squall_backend_cpu)
 target_include_directories(squall_backend_cpu PUBLIC include PRIVATE src)
 target_link_libraries(squall_backend_cpu PUBLIC squall::rhi PRIVATE squall::cpu_runtime)
-target_compile_options(squall_backend_cpu PRIVATE ${SQUALL_CPU_DEBUG_OPT})
+target_compile_options(squall_backend_cpu PRIVATE ${SQUALL_CPU_OPT})
 
 # The backend's own tests: determinism over thread counts, its checks, the translator's output.
 if(SQUALL_TESTS)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <mutex>
 
 #include "cpu_internal.h"
 
@@ -22,8 +23,8 @@ constexpr int kSubpixelBits = 8;
 constexpr int64_t kOne = int64_t(1) << kSubpixelBits;
 constexpr float kGuardBand = 16.0f;  // x and y are clipped at +-16 w: fixed point never overflows
 constexpr int32_t kTile = 32;            // pixels (even: 2x2 quads never straddle tiles)
-constexpr size_t kTriangleBatch = 1024;  // triangles set up before a batch is rasterized
-constexpr uint32_t kGeometryWave = 4096;  // geometry-shader primitives run in parallel at a time
+constexpr size_t kTriangleBatch = 4096;    // triangles set up before a batch is rasterized
+constexpr uint32_t kGeometryWave = 16384;  // geometry-shader primitives run in parallel at a time
 
 // A vertex is a run of vec4s: its clip position, then its varyings by location. Vertices the
 // draw shades are stored compactly, 1 + varyings vec4s each (VertexArray); code reads a vertex
@@ -441,17 +442,24 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
       bias = float(p.desc.depth.biasConstant * r + p.desc.depth.biasSlope * std::max(std::abs(dzdx), std::abs(dzdy)));
     }
 
-    auto laneAt = [&](int32_t px, int32_t py) {
-      const int64_t sx = int64_t(px) * kOne + kOne / 2, sy = int64_t(py) * kOne + kOne / 2;
-      int64_t e[3];
+    // A lane from its edge values at its pixel centre (e: the quad's top-left lane's, plus the
+    // steps to this lane).
+    auto laneAt = [&](int32_t px, int32_t py, const int64_t* e) {
       bool in = px >= x0 && px < x1 && py >= y0 && py < y1;
-      for (int k = 0; k < 3; ++k) {
-        e[k] = edges[k].a * sx + edges[k].b * sy + edges[k].c;
+      for (int k = 0; k < 3; ++k)
         if (e[k] + edges[k].bias < 0) in = false;
-      }
       return Lane{px, py, in, float(double(e[0]) * invArea), float(double(e[1]) * invArea),
                   float(double(e[2]) * invArea)};
     };
+    // Edge values step by a (b) per pixel in x (y); a quad is skipped on its integer coverage
+    // before any lane is built.
+    int64_t stepX[3], stepY[3], rowStart[3];
+    for (int k = 0; k < 3; ++k) {
+      stepX[k] = edges[k].a * kOne;
+      stepY[k] = edges[k].b * kOne;
+      rowStart[k] = edges[k].a * (int64_t(bx0) * kOne + kOne / 2) + edges[k].b * (int64_t(by0) * kOne + kOne / 2) +
+                    edges[k].c;
+    }
 
     // Depth as a plane through the vertices (exact when they share a depth).
     auto planeZ = [&](const Lane& l) {
@@ -543,11 +551,27 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
       }
     };
 
-    for (int32_t qy = by0; qy <= by1; qy += 2)
+    for (int32_t qy = by0; qy <= by1; qy += 2) {
+      int64_t e00[3] = {rowStart[0], rowStart[1], rowStart[2]};
+      for (int k = 0; k < 3; ++k) rowStart[k] += 2 * stepY[k];
       for (int32_t qx = bx0; qx <= bx1; qx += 2) {
+        int64_t e10[3], e01[3], e11[3];
+        bool any = false;
+        for (int k = 0; k < 3; ++k) {
+          e10[k] = e00[k] + stepX[k];
+          e01[k] = e00[k] + stepY[k];
+          e11[k] = e10[k] + stepY[k];
+        }
+        for (const int64_t* e : {e00, e10, e01, e11})
+          any = any || (e[0] + edges[0].bias >= 0 && e[1] + edges[1].bias >= 0 && e[2] + edges[2].bias >= 0);
+        if (!any) {
+          for (int k = 0; k < 3; ++k) e00[k] += 2 * stepX[k];
+          continue;
+        }
         Quad q{&fillInputs, fsm, &b, fsStore,
-               {laneAt(qx, qy), laneAt(qx + 1, qy), laneAt(qx, qy + 1), laneAt(qx + 1, qy + 1)},
+               {laneAt(qx, qy, e00), laneAt(qx + 1, qy, e10), laneAt(qx, qy + 1, e01), laneAt(qx + 1, qy + 1, e11)},
                {false, false, false, false}};
+        for (int k = 0; k < 3; ++k) e00[k] += 2 * stepX[k];
         if (!(q.lanes[0].covered || q.lanes[1].covered || q.lanes[2].covered || q.lanes[3].covered)) continue;
         if (!fsm) {
           for (const Lane& l : q.lanes)
@@ -570,16 +594,23 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
           }
         }
       }
+    }
   };
 
   // ---- fragments: triangles are set up in order, in batches; each batch is rasterized tile by
   // tile over the workers, every tile taking the batch's triangles in order. A pixel belongs to
   // one tile, so its result does not depend on the thread count.
+  // Triangles are assembled (clipped, culled, set up) in parallel, in chunks of consecutive
+  // primitives; a chunk owns the vertices its triangles point at (clipped polygons, geometry-
+  // shader output) until the batch that holds them is rasterized.
+  struct Assembly {
+    std::vector<SetupTriangle> tris;
+    std::deque<Vertex> clipped;  // stable addresses
+    VertexArray generated;       // geometry-shader output, 3 vertices per triangle
+  };
   std::vector<SetupTriangle> tris;
-  // Vertices that triangles of the batch point at: shaded vertices of earlier instances or
-  // geometry-shader waves, and clipped polygons (std::deque: stable addresses).
-  std::vector<VertexArray> retired;
-  std::deque<Vertex> clipped;
+  std::vector<std::unique_ptr<Assembly>> retired;  // the chunks of the batch
+  std::vector<VertexArray> retiredVertices;        // shaded vertices of the batch's instances
   const int32_t tilesX = (x1 - (x0 & ~1) + kTile - 1) / kTile, tilesY = (y1 - (y0 & ~1) + kTile - 1) / kTile;
   std::vector<std::vector<uint32_t>> bins(size_t(tilesX) * size_t(tilesY));
   auto flush = [&] {
@@ -617,7 +648,13 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
       tris.clear();
     }
     retired.clear();
-    clipped.clear();
+    retiredVertices.clear();
+  };
+  // Queues a chunk's triangles (chunks in primitive order), rasterizing full batches.
+  auto submit = [&](std::unique_ptr<Assembly> chunk) {
+    tris.insert(tris.end(), chunk->tris.begin(), chunk->tris.end());
+    retired.push_back(std::move(chunk));
+    if (tris.size() >= kTriangleBatch) flush();
   };
 
   // ---- assembly, clipping, culling
@@ -626,9 +663,8 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
   auto toScreen = [&](const glm::vec4& c) {
     return glm::dvec2(vx + (double(c.x) / c.w + 1) * 0.5 * vw, vy + (double(c.y) / c.w + 1) * 0.5 * vh);
   };
-  // A triangle in clip space (a provoking): clipped, culled, set up, and queued; the batch is
-  // rasterized when full (only between triangles: a clipped polygon's vertices stay alive).
-  auto triangle = [&](VertexRef a, VertexRef bv, VertexRef c) {
+  // A triangle in clip space (a provoking): clipped, culled, set up, and added to the chunk.
+  auto triangle = [&](VertexRef a, VertexRef bv, VertexRef c, Assembly& out) {
     const VertexRef in[3] = {a, bv, c};
     uint32_t outside = 0;  // planes some vertex is outside of
     for (uint32_t k = 0; k < 6; ++k)
@@ -645,7 +681,7 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
         verts = clipPlane(verts, planes[k], varyings);
         if (verts.size() < 3) return;
       }
-      for (const Vertex& v : verts) clippedPoly.push_back(clipped.emplace_back(v).w.data());
+      for (const Vertex& v : verts) clippedPoly.push_back(out.clipped.emplace_back(v).w.data());
       poly = clippedPoly.data();
       n = clippedPoly.size();
     }
@@ -666,8 +702,29 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
     const int32_t bx0 = int32_t(std::floor(lo.x)) - 1, by0 = int32_t(std::floor(lo.y)) - 1;
     const int32_t bx1 = int32_t(std::ceil(hi.x)) + 1, by1 = int32_t(std::ceil(hi.y)) + 1;
     if (bx1 < x0 || by1 < y0 || bx0 >= x1 || by0 >= y1) return;  // outside the scissor
-    for (size_t i = 1; i + 1 < n; ++i) tris.push_back({{poly[0], poly[i], poly[i + 1]}, a, front, bx0, by0, bx1, by1});
-    if (tris.size() >= kTriangleBatch) flush();
+    for (size_t i = 1; i + 1 < n; ++i)
+      out.tris.push_back({{poly[0], poly[i], poly[i + 1]}, a, front, bx0, by0, bx1, by1});
+  };
+  // Runs assembleRange(first, count, chunk) over [0, items) in chunks on the workers (inline
+  // when there are too few to pay for waking them), then submits the chunks in order: the
+  // same triangle sequence however the pool splits the range.
+  auto assembleAll = [&](uint32_t items, auto&& assembleRange) {
+    if (items < 256) {
+      auto chunk = std::make_unique<Assembly>();
+      assembleRange(0, items, *chunk);
+      submit(std::move(chunk));
+      return;
+    }
+    std::vector<std::pair<uint32_t, std::unique_ptr<Assembly>>> chunks;
+    std::mutex chunksMutex;
+    pool.parallelFor(items, [&](uint32_t first, uint32_t count) {
+      auto chunk = std::make_unique<Assembly>();
+      assembleRange(first, count, *chunk);
+      std::lock_guard lock(chunksMutex);
+      chunks.emplace_back(first, std::move(chunk));
+    });
+    std::sort(chunks.begin(), chunks.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (auto& c : chunks) submit(std::move(c.second));
   };
 
   // ---- geometry shader: primitives in waves, each wave's invocations spread over the workers
@@ -678,7 +735,7 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
     const std::vector<Slot>* out;
     std::byte* at;
     std::vector<Vertex> strip;
-    VertexArray* vertices;  // this primitive's triangles, 3 vertices each
+    VertexArray* vertices;  // the primitives' triangles, 3 vertices each
   };
   auto runGeometry = [&](InvocationStorage& gsInv, const VertexRef* in, uint32_t n, uint32_t primitive,
                          VertexArray& triangles) {
@@ -763,33 +820,33 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
     auto vertexAt = [&](uint32_t position) -> VertexRef { return verts[slot.empty() ? position : slot[position]]; };
 
     if (gsm) {
+      // In waves: a wave's geometry-shader output is held until its batch is rasterized.
       for (uint32_t wave = 0; wave < primitives; wave += kGeometryWave) {
-        const uint32_t n = std::min(kGeometryWave, primitives - wave);
-        std::vector<VertexArray> out(n, VertexArray(0, varyings));  // each primitive's triangles
-        pool.parallelFor(n, [&](uint32_t first, uint32_t count) {
+        assembleAll(std::min(kGeometryWave, primitives - wave), [&](uint32_t first, uint32_t count, Assembly& out) {
           InvocationStorage gsInv(*gsm);
           squall::cpu::ExecutionScope scope(*gsm, b, diag);
-          for (uint32_t i = first; i < first + count; ++i) {
+          out.generated = VertexArray(0, varyings);
+          for (uint32_t i = wave + first; i < wave + first + count; ++i) {
             uint32_t pos[3] = {0, 0, 0};
             VertexRef in[3];
-            const uint32_t k = primitive(wave + i, pos);
+            const uint32_t k = primitive(i, pos);
             for (uint32_t j = 0; j < k; ++j) in[j] = vertexAt(pos[j]);
-            runGeometry(gsInv, in, k, wave + i, out[i]);
+            runGeometry(gsInv, in, k, i, out.generated);
           }
+          VertexArray& g = out.generated;
+          for (size_t j = 0; j + 2 < g.size(); j += 3) triangle(g[j], g[j + 1], g[j + 2], out);
         });
-        for (auto& tri : out) {
-          for (size_t j = 0; j + 2 < tri.size(); j += 3) triangle(tri[j], tri[j + 1], tri[j + 2]);
-          retired.push_back(std::move(tri));
-        }
       }
     } else {
-      for (uint32_t i = 0; i < primitives; ++i) {
-        uint32_t pos[3] = {0, 0, 0};
-        primitive(i, pos);
-        triangle(vertexAt(pos[0]), vertexAt(pos[1]), vertexAt(pos[2]));
-      }
+      assembleAll(primitives, [&](uint32_t first, uint32_t count, Assembly& out) {
+        for (uint32_t i = first; i < first + count; ++i) {
+          uint32_t pos[3] = {0, 0, 0};
+          primitive(i, pos);
+          triangle(vertexAt(pos[0]), vertexAt(pos[1]), vertexAt(pos[2]), out);
+        }
+      });
     }
-    retired.push_back(std::move(verts));
+    retiredVertices.push_back(std::move(verts));
   }
   flush();
 }

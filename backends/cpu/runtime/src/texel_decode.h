@@ -26,6 +26,15 @@ inline const std::array<float, 256>& srgbTable() {
   }();
   return table;
 }
+// The 256 values of a unorm byte (c / 255, tabulated: a division per channel otherwise).
+inline const std::array<float, 256>& unorm8Table() {
+  static const std::array<float, 256> table = [] {
+    std::array<float, 256> t{};
+    for (int i = 0; i < 256; ++i) t[size_t(i)] = float(i) / 255.0f;
+    return t;
+  }();
+  return table;
+}
 inline float fromSnorm8(int8_t c) { return glm::max(float(c) / 127.0f, -1.0f); }
 
 template <class T>
@@ -38,7 +47,7 @@ inline T read(const std::byte* p, size_t i = 0) {
 template <Format F>
 inline glm::vec4 loadAs(const std::byte* p) {
   constexpr Format f = F;
-  const auto u8 = [&](int i) { return float(read<uint8_t>(p, i)) / 255.0f; };
+  const auto u8 = [&](int i) { return unorm8Table()[read<uint8_t>(p, i)]; };
   const auto s8 = [&](int i) { return fromSnorm8(read<int8_t>(p, i)); };
   const auto h = [&](int i) { return glm::unpackHalf1x16(read<uint16_t>(p, i)); };
   const auto f32 = [&](int i) { return read<float>(p, i); };
