@@ -34,10 +34,10 @@ void print(const rhi::Device& d) {
               i.api.c_str());
   std::printf("  features:    compute %s, geometry shaders %s, indirect draws %s (multi %s, first instance %s),\n"
               "               storage buffers %s, vertex stores %s, fragment stores %s, timestamps %s,\n"
-              "               texture layer ranges %s\n",
+              "               texture layer ranges %s, lines and points %s\n",
               yes(c.compute), yes(c.geometryShader), yes(c.drawIndirect), yes(c.multiDrawIndirect),
               yes(c.drawIndirectFirstInstance), yes(c.storageBuffers), yes(c.vertexStores), yes(c.fragmentStores),
-              yes(c.timestamps), yes(c.textureLayerRanges));
+              yes(c.timestamps), yes(c.textureLayerRanges), yes(c.linesAndPoints));
   std::printf("  limits:      texture 2D %u, 3D %u, cube %u, layers %u; colour targets %u; vertex attributes %u\n"
               "               buffer %llu B, uniform range %u B, storage range %llu B, push constants %u B\n"
               "               workgroup %ux%ux%u (%u invocations), shared memory %u B, GS output vertices %u\n",

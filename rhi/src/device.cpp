@@ -259,6 +259,12 @@ Pipeline Device::createPipeline(const GraphicsPipelineDesc& desc) {
   auto* gs = stage(desc.geometry, kStageGeometry, "geometry shader");
   auto* fs = stage(desc.fragment, kStageFragment, "fragment shader");
   const auto& c = caps();
+  // What reaches the rasterizer: the geometry shader's output, or the input topology.
+  const bool rasterLinesOrPoints =
+      gs ? gs->value.reflection.geometryOutput != GeometryOutput::TriangleStrip
+         : desc.topology != Topology::Triangles && desc.topology != Topology::TriangleStrip;
+  if (rasterLinesOrPoints && !c.linesAndPoints)
+    throw Error(what + ": rasterizes lines or points, which this device does not (Capabilities::linesAndPoints)");
 
   // Vertex input: every shader input comes from an attribute of a matching scalar type.
   const auto& layout = desc.vertexLayout;

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 squall_add_shader_library(squall_unit_shaders SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders
-  SOURCES reflect.comp interface.vert interface.frag mismatch.frag points.geom fill.comp)
+  SOURCES reflect.comp interface.vert interface.frag mismatch.frag points.geom fill.comp points.vert)
 
 # Tests of the rhi that need no device: reflection, validation, the hazard tracker.
 add_executable(squall_unit_tests reflection_test.cpp hazards_test.cpp)

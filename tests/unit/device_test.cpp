@@ -289,6 +289,24 @@ TEST_P(DeviceTest, IndexedIndirectFromAnIndexOffsetNeedsTheCapability) {
   for (Buffer b : {vb, ib, args}) device_->destroy(b);
 }
 
+// Lines and points reach the rasterizer only where the device says it rasterizes them; a
+// geometry shader turning points into triangle strips needs no more than geometry shaders.
+TEST_P(DeviceTest, LinesAndPointsNeedTheCapability) {
+  const VertexLayout layout{{{.stride = 20}},
+                            {{.location = 0, .format = VertexFormat::Float3, .offset = 0},
+                             {.location = 1, .format = VertexFormat::Uint2, .offset = 12}}};
+  for (Topology topology : {Topology::Points, Topology::Lines, Topology::LineStrip}) {
+    const char* vs = topology == Topology::Points ? "points.vert" : "interface.vert";
+    const GraphicsPipelineDesc desc{.vertex = shader(vs), .fragment = shader("interface.frag"),
+                                    .vertexLayout = layout, .topology = topology,
+                                    .colorTargets = {{Format::RGBA8Unorm}, {Format::R32Uint}}, .name = "lines"};
+    if (device_->caps().linesAndPoints)
+      device_->destroy(device_->createPipeline(desc));
+    else
+      expectError([&] { device_->createPipeline(desc); }, {"'lines'", "lines or points", "linesAndPoints"});
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, DeviceTest, ::testing::ValuesIn(builtinBackends()),
                          [](const auto& info) { return info.param; });
 

@@ -133,8 +133,8 @@ rhi::Capabilities capabilities() {
   // What the backend executes today: compute (any workgroup size, shared memory, barriers,
   // atomics on buffers and images), draws of triangles (vertex + fragment), indirect commands,
   // geometry shaders emitting triangle strips, sampling, copies, fills and host access. Not yet:
-  // rasterized lines and points, storage
-  // writes from vertex and fragment shaders.
+  // rasterized lines and points (linesAndPoints stays false), storage writes from vertex and
+  // fragment shaders.
   c.compute = true;
   c.geometryShader = true;
   c.storageBuffers = true;
@@ -234,18 +234,12 @@ class CpuDriver final : public be::Driver {
   std::unique_ptr<be::PipelineObject> createGraphicsPipeline(const rhi::GraphicsPipelineDesc& desc, be::ShaderObject* vs,
                                                              be::ShaderObject* gs, be::ShaderObject* fs,
                                                              std::span<const rhi::BindingInfo>, uint32_t) override {
-    // Rasterized primitives are triangles only (lines and points are not yet): triangle
-    // topologies, or a geometry shader that outputs triangle strips.
-    const auto* g = static_cast<CpuShader*>(gs);
-    if (g && g->reflection.geometryOutput != rhi::GeometryOutput::TriangleStrip)
-      throw Error("cpu backend: pipeline '" + desc.name + "': geometry shader '" + g->reflection.name +
-                  "' outputs lines or points, which are not rasterized yet");
-    if (!g && desc.topology != rhi::Topology::Triangles && desc.topology != rhi::Topology::TriangleStrip)
-      throw Error("cpu backend: pipeline '" + desc.name + "': lines and points are not rasterized yet");
+    // Rasterized primitives are triangles only: the rhi refuses pipelines that rasterize lines
+    // or points here (Capabilities::linesAndPoints is false).
     auto p = std::make_unique<CpuPipeline>();
     p->vs = static_cast<CpuShader*>(vs);
     p->fs = static_cast<CpuShader*>(fs);
-    p->gs = g;
+    p->gs = static_cast<CpuShader*>(gs);
     p->desc = desc;
     p->name = desc.name;
     return p;

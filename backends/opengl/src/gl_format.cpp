@@ -212,6 +212,7 @@ void fillCaps(Context& ctx, rhi::Capabilities& caps) {
   gl.GetIntegerv(GL_MAX_VIEWPORT_DIMS, dims);
   l.maxViewportSize = uint32_t(std::min(dims[0], dims[1]));
   caps.geometryShader = l.maxGeometryOutputVertices > 0;
+  caps.linesAndPoints = true;  // core since GL 1.0
 
   GLint bits = 0;
   gl.GetQueryiv(GL_TIMESTAMP, GL_QUERY_COUNTER_BITS, &bits);

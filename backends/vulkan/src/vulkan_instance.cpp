@@ -514,6 +514,7 @@ std::shared_ptr<Context> createContext(const rhi::DeviceDesc& desc, rhi::DeviceI
   caps.fragmentStores = enabled.fragmentStoresAndAtomics;
   caps.timestamps = L.timestampComputeAndGraphics && ctx->timestampValidBits > 0;
   caps.textureLayerRanges = true;  // image views over any layer range
+  caps.linesAndPoints = true;      // core Vulkan
   caps.indirectIndexOffset = true;  // vkCmdBindIndexBuffer's offset applies to indirect draws
 
   rhi::Limits& lim = caps.limits;

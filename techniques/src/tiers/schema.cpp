@@ -28,6 +28,7 @@ constexpr std::array kCapabilityFields{
     CapabilityField{"fragmentStores", &rhi::Capabilities::fragmentStores},
     CapabilityField{"timestamps", &rhi::Capabilities::timestamps},
     CapabilityField{"textureLayerRanges", &rhi::Capabilities::textureLayerRanges},
+    CapabilityField{"linesAndPoints", &rhi::Capabilities::linesAndPoints},
 };
 
 bool validName(std::string_view s) {

@@ -359,6 +359,7 @@ struct Capabilities {
   bool fragmentStores = false;          // storage writes from fragment shaders
   bool timestamps = false;
   bool textureLayerRanges = false;      // sampling a sub-range of an array texture's layers
+  bool linesAndPoints = false;          // rasterizing lines and points (triangles: always)
   std::array<uint32_t, kFormatCount> formats{};  // FormatCaps bits per Format
   Limits limits;
 
