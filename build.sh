@@ -4,7 +4,8 @@
 #   ./build.sh run    install what is missing, build, render the default scene to out/frame.png,
 #                     list the devices
 #   ./build.sh test   install what is missing, build, run the whole test suite through CTest,
-#                     then the same tests again in an ASan/UBSan build
+#                     then the same tests again in an ASan/UBSan build, then the cpu backend's
+#                     tests in a TSan build
 set -euo pipefail
 cd "$(dirname "$0")"
 mode=${1:-run}
@@ -60,9 +61,25 @@ case "$mode" in
     # it reports is squall's own. LeakSanitizer's own tracer now and then dies at exit
     # ("Tracer caught signal 11", while llvmpipe's threads wind down) after a test has passed:
     # a failed test gets one more run, and a real leak or error fails both.
-    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
+    # symbolize=0: the suppressions match by module, which needs no symbolizer, and GCC 12's
+    # in-process symbolizer (libbacktrace) can deadlock at exit while reading the debug links of
+    # OpenImageIO's dependencies (an ASan report inside its readlink, seen in a cpu-backend
+    # agreement test). Reports then name module+offset: `addr2line -e MODULE OFFSET`.
+    # --timeout: a hang fails its test instead of the whole CI run.
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=0 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
       UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 SQUALL_REQUIRE_VALIDATION=1 \
-      ctest --test-dir build-asan --output-on-failure -j "$jobs" --repeat until-pass:2
+      ctest --test-dir build-asan --output-on-failure -j "$jobs" --repeat until-pass:2 --timeout 900
+    # ThreadSanitizer on the cpu backend alone: its worker pool, its tiles rasterized in parallel
+    # and its lockstep fibers (annotated for TSan in backends/cpu/runtime/src/execution.cpp) are
+    # threads squall owns and TSan sees whole. Vulkan and OpenGL are off in this build: here they
+    # run on Mesa's lavapipe and llvmpipe, whose threads are not TSan-instrumented, so TSan sees
+    # their accesses without the synchronization around them and reports races inside the driver
+    # that squall can neither confirm nor fix. Any report fails its test (halt_on_error), and
+    # none is suppressed.
+    build build-tsan -DSQUALL_SANITIZE=thread -DSQUALL_CPU=ON -DSQUALL_VULKAN=OFF -DSQUALL_OPENGL=OFF \
+      -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 SQUALL_REQUIRE_VALIDATION=1 \
+      ctest --test-dir build-tsan -L cpu --output-on-failure -j "$jobs"
     ;;
   *)
     echo "usage: ./build.sh run|test" >&2
