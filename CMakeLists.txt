@@ -11,7 +11,7 @@ endif()
 
 option(SQUALL_VULKAN "Build the Vulkan backend" ON)
 option(SQUALL_OPENGL "Build the OpenGL backend (GL 4.5 core and a GL 3.3 core stand-in)" ON)
-option(SQUALL_CPU "Build the CPU-emulation backend (shaders translated to C++ at build time)" OFF)
+option(SQUALL_CPU "Build the CPU-emulation backend (shaders translated to C++ at build time)" ON)
 option(SQUALL_TESTS "Build the tests" ON)
 option(SQUALL_BENCH "Build the benchmarks" ON)
 option(SQUALL_WERROR "Treat warnings as errors" OFF)

@@ -75,11 +75,13 @@ case "$mode" in
     # run on Mesa's lavapipe and llvmpipe, whose threads are not TSan-instrumented, so TSan sees
     # their accesses without the synchronization around them and reports races inside the driver
     # that squall can neither confirm nor fix. Any report fails its test (halt_on_error), and
-    # none is suppressed.
+    # none is suppressed. The frame tests (label frame) are left out here: each takes minutes
+    # under TSan on two cores and runs the code paths the conformance, device and rain tests
+    # already cover; `ctest --test-dir build-tsan -L cpu` runs them too.
     build build-tsan -DSQUALL_SANITIZE=thread -DSQUALL_CPU=ON -DSQUALL_VULKAN=OFF -DSQUALL_OPENGL=OFF \
       -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
     TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 SQUALL_REQUIRE_VALIDATION=1 \
-      ctest --test-dir build-tsan -L cpu --output-on-failure -j "$jobs"
+      ctest --test-dir build-tsan -L cpu -LE frame --output-on-failure -j "$jobs" --timeout 900
     ;;
   *)
     echo "usage: ./build.sh run|test" >&2

@@ -16,6 +16,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -159,6 +160,9 @@ TEST_P(FrameTest, DefaultSceneRenders) {
 // Every backend against Vulkan, at the same tier: per-pixel threshold plus a budget.
 TEST_P(FrameTest, AgreesWithVulkan) {
   if (GetParam().backend == "vulkan") GTEST_SKIP() << "the reference itself";
+  const std::vector<std::string> built = builtinBackends();
+  if (std::find(built.begin(), built.end(), "vulkan") == built.end())
+    GTEST_SKIP() << "the reference, vulkan, is not built in (SQUALL_VULKAN=OFF)";
   auto ref = device("vulkan");
   auto other = device(GetParam().backend);
   const Frame a = renderTown(*ref, GetParam().tier), b = renderTown(*other, GetParam().tier);

@@ -22,6 +22,15 @@
 #if defined(__SANITIZE_THREAD__)
 #include <sanitizer/tsan_interface.h>
 #define SQUALL_TSAN_FIBERS 1
+// A function TSan does not instrument at all, not even its entry and exit (GCC's no_sanitize
+// does that; Clang's needs disable_sanitizer_instrumentation). See fiberEntry.
+#if defined(__clang__)
+#define SQUALL_TSAN_UNINSTRUMENTED __attribute__((disable_sanitizer_instrumentation))
+#else
+#define SQUALL_TSAN_UNINSTRUMENTED __attribute__((no_sanitize("thread")))
+#endif
+#else
+#define SQUALL_TSAN_UNINSTRUMENTED
 #endif
 
 namespace squall::cpu {
@@ -143,11 +152,30 @@ constexpr size_t kStackBytes = 128 * 1024;
 
 struct Stack {
   void* base = nullptr;
+#if defined(SQUALL_TSAN_FIBERS)
+  // TSan's context for the fibers that run on this stack, made once and kept with the stack:
+  // __tsan_create_fiber clears a whole ThreadState (768 KiB) and registers a thread, and a
+  // fragment shader with derivatives runs a lockstep group of 4 per quad, so making one per
+  // group (as this code first did) left the TSan build spending nearly all of its time there
+  // (a 320x180 frame did not finish in 20 minutes). One context per stack is as precise: a
+  // stack's fibers run one after another on one thread, every switch between a fiber and the
+  // scheduler synchronizes (flags 0), and fiberEntry keeps the context's shadow call stack
+  // from growing from one group to the next.
+  void* tsan = nullptr;
+#endif
   Stack() {
     base = mmap(nullptr, kStackBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
     if (base == MAP_FAILED) throw Error("cpu backend: cannot map a fiber stack");
+#if defined(SQUALL_TSAN_FIBERS)
+    tsan = __tsan_create_fiber(0);
+#endif
   }
-  ~Stack() { munmap(base, kStackBytes); }
+  ~Stack() {
+#if defined(SQUALL_TSAN_FIBERS)
+    __tsan_destroy_fiber(tsan);  // never the running one: stacks go with their thread
+#endif
+    munmap(base, kStackBytes);
+  }
   Stack(const Stack&) = delete;
   Stack& operator=(const Stack&) = delete;
 };
@@ -209,7 +237,7 @@ struct Fiber {
   void* fakeStack = nullptr;
 #endif
 #if defined(SQUALL_TSAN_FIBERS)
-  void* tsan = nullptr;
+  void* tsan = nullptr;  // its stack's (Stack::tsan)
 #endif
 };
 
@@ -232,8 +260,9 @@ struct Lockstep {
 #endif
 
   // From a fiber to the scheduler. (Out of line: swapcontext returns twice, which would make
-  // the callers' locals "clobbered".)
-  __attribute__((noinline)) void yield(bool finished) {
+  // the callers' locals "clobbered".) Not instrumented by TSan: a finished fiber never returns
+  // from it (see fiberEntry).
+  __attribute__((noinline)) SQUALL_TSAN_UNINSTRUMENTED void yield(bool finished) {
     Fiber& f = fibers[current];
     (void)finished;
     f.kind = tl.invocationKind;
@@ -283,7 +312,13 @@ namespace {
 
 thread_local std::vector<std::unique_ptr<Stack>> tlStacks;  // reused by every group on the thread
 
-void fiberEntry() {
+// A fiber's first frame, which never returns: the fiber's last act is yield(true), and the
+// stack is prepared afresh for the next group. Under TSan neither this function nor yield is
+// instrumented, so that the frames they would push stay off the shadow call stack of the TSan
+// context, which is reused by every group on this stack (it would grow by two frames a group
+// and overflow TSan's fixed-size shadow stack); what they touch is the group's own state on
+// this thread. The body, where the shader runs, is instrumented as everywhere.
+SQUALL_TSAN_UNINSTRUMENTED void fiberEntry() {
   Lockstep& g = *tl.lockstep;
 #if defined(SQUALL_ASAN_FIBERS)
   __sanitizer_finish_switch_fiber(nullptr, &g.schedulerStack, &g.schedulerStackSize);
@@ -328,7 +363,7 @@ __attribute__((noinline)) void prepareFiber(Fiber& f, Stack& stack) {
   makecontext(&f.context.uc, fiberEntry, 0);
 #endif
 #if defined(SQUALL_TSAN_FIBERS)
-  f.tsan = __tsan_create_fiber(0);
+  f.tsan = stack.tsan;
 #endif
 }
 
@@ -364,9 +399,6 @@ void runLockstep(uint32_t count, void (*body)(void*, uint32_t), void* context, b
       if (f.state == FiberState::AtBarrier) f.state = FiberState::Ready;
   }
   tl.lockstep = nullptr;
-#if defined(SQUALL_TSAN_FIBERS)
-  for (auto& f : g.fibers) __tsan_destroy_fiber(f.tsan);
-#endif
   if (g.error) std::rethrow_exception(g.error);
 }
 
