@@ -153,14 +153,15 @@ constexpr size_t kStackBytes = 128 * 1024;
 struct Stack {
   void* base = nullptr;
 #if defined(SQUALL_TSAN_FIBERS)
-  // TSan's context for the fibers that run on this stack, made once and kept with the stack:
-  // __tsan_create_fiber clears a whole ThreadState (768 KiB) and registers a thread, and a
-  // fragment shader with derivatives runs a lockstep group of 4 per quad, so making one per
-  // group (as this code first did) left the TSan build spending nearly all of its time there
-  // (a 320x180 frame did not finish in 20 minutes). One context per stack is as precise: a
-  // stack's fibers run one after another on one thread, every switch between a fiber and the
-  // scheduler synchronizes (flags 0), and fiberEntry keeps the context's shadow call stack
-  // from growing from one group to the next.
+  // TSan's context for the fibers that run on this stack, made once and kept with the stack.
+  // __tsan_create_fiber registers a thread and clears a whole ThreadState (about 770 KB in
+  // GCC 12's TSan), and a fragment shader with derivatives runs a lockstep group of 4 per quad:
+  // a context made and destroyed per group (as this code first did) cost about 2 ms a fiber,
+  // nearly all of the TSan build's time (the 320x180 next-gen frame test had not finished after
+  // 20 minutes; it takes 2.5 with this). One context per stack is as precise: a stack's fibers
+  // run one after another on its thread, every switch between a fiber and the scheduler
+  // synchronizes (flags 0), and fiberEntry keeps the context's shadow call stack from growing
+  // from one group to the next.
   void* tsan = nullptr;
 #endif
   Stack() {
