@@ -556,6 +556,26 @@ TEST_F(ScratchTest, BadGltf) {
   expectError(write("lines.toml", "# a glTF of lines\ngltf = \"lines2.gltf\"\n"), {"lines.toml:2:", "gltf", "lines2.gltf", "mode 1"});
 }
 
+// glTF 2.0 spec, 3.2: a loader refuses a major version it does not implement and a minVersion
+// above what it implements (2.0 here); a newer minor version without minVersion loads.
+TEST_F(ScratchTest, GltfVersions) {
+  const std::string v = "\"version\": \"2.0\"";
+  EXPECT_FALSE(loadScene(gltfWith("v20.gltf", v, v)).instances.empty());
+  EXPECT_FALSE(loadScene(gltfWith("v21.gltf", v, "\"version\": \"2.1\"")).instances.empty());
+  EXPECT_FALSE(loadScene(gltfWith("min20.gltf", v, v + ", \"minVersion\": \"2.0\"")).instances.empty());
+  expectError(gltfWith("v10.gltf", v, "\"version\": \"1.0\""), {"v10.gltf", "asset.version \"1.0\"", "glTF 1 is not supported"});
+  expectError(gltfWith("v30.gltf", v, "\"version\": \"3.0\""), {"v30.gltf", "asset.version \"3.0\"", "glTF 3 is not supported"});
+  expectError(gltfWith("min21.gltf", v, "\"version\": \"2.1\", \"minVersion\": \"2.1\""),
+              {"min21.gltf", "asset.minVersion \"2.1\"", "glTF 2.0 only"});
+  expectError(gltfWith("minabove.gltf", v, v + ", \"minVersion\": \"2.2\""), {"minabove.gltf", "above asset.version \"2.0\""});
+  // tinygltf itself refuses an asset without its version ("\"asset\" object not found ...").
+  expectError(gltfWith("noversion.gltf", v + ",", ""), {"noversion.gltf", "asset"});
+  expectError(gltfWith("text.gltf", v, "\"version\": \"two\""), {"text.gltf", "asset.version \"two\" is not <major>.<minor>"});
+  // Through a scene file the error names both files.
+  gltfWith("old.gltf", v, "\"version\": \"1.0\"");
+  expectError(write("old.toml", "gltf = \"old.gltf\"\n"), {"old.toml:1:", "old.gltf", "glTF 1 is not supported"});
+}
+
 TEST_F(ScratchTest, UnreadableTextures) {
   expectError(gltfWith("gone.gltf", "\"uri\": \"checker.png\"", "\"uri\": \"nowhere.png\""),
               {"gone.gltf", "baseColorTexture", "nowhere.png", "cannot be read"});

@@ -14,6 +14,7 @@
 #include <glm/trigonometric.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -82,6 +83,7 @@ class Loader {
   std::vector<uint32_t> triangles(const tinygltf::Primitive& prim, size_t vertexCount, const std::string& where) const;
   uint32_t convertPrimitive(int mesh, int primitive);
   uint32_t mirrored(uint32_t mesh);
+  void checkVersion() const;
   void convertMaterials();
   int32_t texture(const tinygltf::TextureInfo& info, bool srgb, const std::string& where);
   void visit(int node, const glm::mat4& parent, std::vector<char>& onPath);
@@ -422,7 +424,35 @@ void Loader::visit(int nodeIndex, const glm::mat4& parent, std::vector<char>& on
   onPath[size_t(nodeIndex)] = 0;
 }
 
+// glTF 2.0 spec, 3.2 "Asset": `version` ("<major>.<minor>") is required; a loader refuses a major
+// version it does not implement and any `minVersion` above the version it implements. A newer
+// minor version without a minVersion is meant to load (minor versions stay backwards compatible).
+// This loader implements 2.0.
+void Loader::checkVersion() const {
+  const auto parse = [this](const std::string& text, const char* key) {
+    const size_t dot = text.find('.');
+    const auto digits = [](const std::string& s) {
+      return !s.empty() && s.size() < 9 && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+    };
+    if (dot == std::string::npos || !digits(text.substr(0, dot)) || !digits(text.substr(dot + 1)))
+      fail(std::string(key) + " \"" + text + "\" is not <major>.<minor>");
+    return std::pair<int, int>(std::stoi(text.substr(0, dot)), std::stoi(text.substr(dot + 1)));
+  };
+  const tinygltf::Asset& asset = model_.asset;
+  if (asset.version.empty()) fail("asset.version is missing (required by glTF 2.0)");
+  const auto [major, minor] = parse(asset.version, "asset.version");
+  if (major != 2) fail("asset.version \"" + asset.version + "\": glTF " + std::to_string(major) + " is not supported (this loader reads glTF 2.x)");
+  if (!asset.minVersion.empty()) {
+    const auto min = parse(asset.minVersion, "asset.minVersion");
+    if (min > std::pair<int, int>(major, minor))
+      fail("asset.minVersion \"" + asset.minVersion + "\" is above asset.version \"" + asset.version + "\"");
+    if (min > std::pair<int, int>(2, 0))
+      fail("asset.minVersion \"" + asset.minVersion + "\": this loader implements glTF 2.0 only");
+  }
+}
+
 Scene Loader::load() {
+  checkVersion();
   convertMaterials();
   std::vector<int> roots;
   if (!model_.scenes.empty()) {
