@@ -10,7 +10,9 @@
 #   ctest --test-dir build -L agreement --output-on-failure
 # Failure images go to $SQUALL_TEST_OUTPUT, or conformance-output/ in the test's working
 # directory (build/tests/conformance).
-# OpenImageIO::OpenImageIO: cmake/SquallOpenImageIO.cmake (included by the top level).
+# Failure images are written with stb_image_write (PNG) and OpenEXR (src/image_file.cpp says why
+# not OpenImageIO).
+find_package(OpenEXR CONFIG REQUIRED)
 
 squall_add_shader_library(squall_conformance_shaders
   SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders
@@ -44,20 +46,21 @@ add_library(squall_conformance STATIC
   src/context.cpp
   src/helpers.cpp
   src/image_compare.cpp
+  src/image_file.cpp
   src/texels.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/allowlist_text.cpp)
 add_library(squall::conformance ALIAS squall_conformance)
 target_include_directories(squall_conformance PUBLIC include PRIVATE src)
 target_link_libraries(squall_conformance
   PUBLIC squall::rhi
-  PRIVATE squall_conformance_shaders squall::shaders OpenImageIO::OpenImageIO)
+  PRIVATE squall_conformance_shaders squall::shaders OpenEXR::OpenEXR)
 
 if(SQUALL_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_executable(squall_conformance_tests test/conformance_test.cpp test/selftest.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
   target_include_directories(squall_conformance_tests PRIVATE src)
-  target_link_libraries(squall_conformance_tests PRIVATE squall::conformance squall::backends GTest::gtest)
+  target_link_libraries(squall_conformance_tests PRIVATE squall::conformance squall::backends OpenEXR::OpenEXR GTest::gtest)
 
   # SQUALL_CONFORMANCE_BACKENDS (top-level CMakeLists.txt) lists the backends built in.
   # Labels: "conformance;<backend>" for the cases, "conformance" for the self-tests,

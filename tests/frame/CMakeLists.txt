@@ -6,7 +6,7 @@ include(GoogleTest)
 add_executable(squall_frame_tests frame_test.cpp frame_graph_test.cpp rain_frame_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
 target_include_directories(squall_frame_tests PRIVATE ${CMAKE_SOURCE_DIR}/techniques/src)
 target_link_libraries(squall_frame_tests PRIVATE squall::techniques squall::backends squall_conformance
-                      OpenImageIO::OpenImageIO GTest::gtest_main)
+                      GTest::gtest_main)
 target_compile_definitions(squall_frame_tests PRIVATE SQUALL_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/techniques/data")
 set_property(DIRECTORY PROPERTY LABELS frame)
 foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)

@@ -14,7 +14,6 @@
 
 #include <gtest/gtest.h>
 
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
@@ -94,11 +93,10 @@ std::filesystem::path outputDir() {
 }
 
 void writePng(const std::filesystem::path& path, const rhi::ImageData& img) {
-  auto out = OIIO::ImageOutput::create(path.string());
-  ASSERT_TRUE(out) << path;
-  OIIO::ImageSpec spec(int(img.width), int(img.height), 4, OIIO::TypeDesc::UINT8);
-  ASSERT_TRUE(out->open(path.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, img.bytes.data()) && out->close())
-      << out->geterror();
+  std::vector<float> px(img.bytes.size());
+  for (size_t i = 0; i < px.size(); ++i) px[i] = float(img.bytes[i]) / 255.0f;
+  const std::string err = conformance::writeImageFile(path, img.width, img.height, 4, px.data());
+  ASSERT_TRUE(err.empty()) << err;
 }
 
 class FrameTest : public ::testing::TestWithParam<Param> {};

@@ -33,7 +33,10 @@ class RainFrameTest : public ::testing::TestWithParam<std::string> {
       if (p.scheduled) names.push_back(p.name);
     return names;
   }
-  ResolvedTier tier(const std::vector<std::string>& sets, const rhi::Capabilities* caps = nullptr) const {
+  // Next-gen with 1024^2 shadow cascades instead of its 4096^2: the shadows are not what these
+  // tests look at, and 16x fewer shadow texels made the cpu backend's rain tests 4x faster.
+  ResolvedTier tier(std::vector<std::string> sets, const rhi::Capabilities* caps = nullptr) const {
+    sets.insert(sets.begin(), "shadow.size=1024");
     return resolveTier(frameSchema(), "next-gen", sets, caps ? *caps : device_->caps());
   }
   std::unique_ptr<rhi::Device> device_;

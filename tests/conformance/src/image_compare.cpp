@@ -2,8 +2,6 @@
 // one fails (PNG for 8-bit unorm/sRGB formats, EXR for everything else).
 #include <squall/conformance.h>
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -61,23 +59,6 @@ double channelError(Unit u, Format f, uint32_t c, double got, double expected) {
 
 namespace {
 
-// Writes w x h pixels of n channels (display values) to path; returns an error or "".
-std::string writeImage(const std::filesystem::path& path, uint32_t w, uint32_t h, uint32_t n,
-                       const std::vector<float>& pixels, bool png) {
-  std::error_code ec;
-  std::filesystem::create_directories(path.parent_path(), ec);
-  auto out = OIIO::ImageOutput::create(path.string());
-  if (!out) return "cannot create " + path.string() + ": " + OIIO::geterror();
-  OIIO::ImageSpec spec(int(w), int(h), int(n), png ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-  // The texels as stored: colour not premultiplied by alpha (else a PNG writer divides by alpha,
-  // and texels with alpha 0 come out black).
-  spec.attribute("oiio:UnassociatedAlpha", 1);
-  if (!out->open(path.string(), spec) || !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) ||
-      !out->close())
-    return "cannot write " + path.string() + ": " + out->geterror();
-  return "";
-}
-
 // Display values of an image of decoded values: sRGB channels encoded again for PNG; 2-channel
 // images padded to RGB.
 std::vector<float> displayPixels(const Image& img, Format f, uint32_t& channelsOut) {
@@ -114,7 +95,7 @@ std::string writeComparisonImages(const std::filesystem::path& dir, std::string_
   auto emit = [&](std::string_view kind, const Image& img, Format displayFormat) {
     const auto path = dir / (sanitize(what) + "." + sanitize(kind) + "." + ext);
     const std::vector<float> px = displayPixels(img, displayFormat, n);
-    if (std::string err = writeImage(path, img.width, img.height, n, px, png); !err.empty()) {
+    if (std::string err = writeImageFile(path, img.width, img.height, n, px.data()); !err.empty()) {
       problems += "\n  " + err;
       return;
     }

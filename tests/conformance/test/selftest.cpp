@@ -10,6 +10,20 @@
 #include <filesystem>
 #include <set>
 
+#include <unistd.h>
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#include <stb/stb_image.h>
+#pragma GCC diagnostic pop
+
 #include "helpers.h"
 #include "texels.h"
 
@@ -188,6 +202,50 @@ TEST(conformance_selftest, AgreementBuffersAndSkips) {
   EXPECT_EQ(r.message, "skipped on opengl: no compute");
   EXPECT_EQ(r.summary(), "-");
   EXPECT_EQ(compareBackends(Result{}, Result{}).status, Status::Skipped);
+}
+
+// The failure images read back by independent readers (stb_image, OpenEXR's InputFile): PNG
+// values quantised to round(v * 255) and clamped to [0, 1]; EXR values bit for bit, NaN and
+// infinities included; a bad request names the file and leaves nothing behind.
+TEST(conformance_selftest, ImageFilesReadBack) {
+  const auto dir = std::filesystem::temp_directory_path() / ("squall_image_file_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const std::vector<float> png = {0.0f, 1.0f, 0.5f, 1.0f, 2.0f, -1.0f, 0.2f, 0.0f};  // 2x1 RGBA
+  ASSERT_EQ(writeImageFile(dir / "a.png", 2, 1, 4, png.data()), "");
+  int w = 0, h = 0, n = 0;
+  uint8_t* px = stbi_load((dir / "a.png").c_str(), &w, &h, &n, 0);
+  ASSERT_TRUE(px) << stbi_failure_reason();
+  EXPECT_EQ(w, 2);
+  EXPECT_EQ(h, 1);
+  ASSERT_EQ(n, 4);
+  const uint8_t expected[8] = {0, 255, 128, 255, 255, 0, 51, 0};
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(px[i], expected[i]) << i;
+  stbi_image_free(px);
+
+  const std::vector<float> exr = {1.5f, -2.25f, NAN, INFINITY, -INFINITY, 1e-30f};  // 1x2 RGB
+  ASSERT_EQ(writeImageFile(dir / "b.exr", 1, 2, 3, exr.data()), "");
+  Imf::InputFile in((dir / "b.exr").c_str());
+  const auto box = in.header().dataWindow();
+  ASSERT_EQ(box.max.x - box.min.x + 1, 1);
+  ASSERT_EQ(box.max.y - box.min.y + 1, 2);
+  std::vector<float> back(6, 7.0f);
+  Imf::FrameBuffer fb;
+  const char* names[3] = {"R", "G", "B"};
+  for (int c = 0; c < 3; ++c) {
+    ASSERT_TRUE(in.header().channels().findChannel(names[c])) << names[c];
+    fb.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(back.data() + c), 12, 12));
+  }
+  in.setFrameBuffer(fb);
+  in.readPixels(box.min.y, box.max.y);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(std::bit_cast<uint32_t>(back[i]), std::bit_cast<uint32_t>(exr[i])) << i;
+
+  EXPECT_NE(writeImageFile(dir / "c.tif", 1, 1, 1, exr.data()).find("c.tif"), std::string::npos);
+  EXPECT_NE(writeImageFile(dir / "d.png", 0, 1, 1, exr.data()).find("d.png"), std::string::npos);
+  EXPECT_NE(writeImageFile(dir / "a.png" / "e.exr", 1, 1, 1, exr.data()).find("e.exr"), std::string::npos);
+  std::set<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) left.insert(e.path().filename().string());
+  EXPECT_EQ(left, (std::set<std::string>{"a.png", "b.exr"}));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(conformance_selftest, AgreementMatchesByName) {

@@ -121,6 +121,12 @@ Result runCase(const Case& c, rhi::Device& device, const std::filesystem::path& 
 // $SQUALL_TEST_OUTPUT, or <cwd>/conformance-output.
 std::filesystem::path defaultOutputDir();
 
+// Writes width x height pixels of `channels` (1-4) floats, row by row from the top, to a .png
+// (values in [0, 1], 8 bits) or an .exr (32-bit float; Y, RG, RGB or RGBA). Written beside the
+// target and renamed when complete. Returns "" or an error naming the file.
+std::string writeImageFile(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels,
+                           const float* pixels);
+
 // ---------------------------------------------------------------------------------------------
 // Agreement between backends: the outputs of one case on two backends compared with each other
 // directly (not through the maths), e.g. OpenGL against Vulkan.

@@ -1,0 +1,79 @@
+// Image files for a person to look at (a failing case's result, expected and difference images,
+// a frame test's pictures): PNG through stb_image_write, EXR through OpenEXR.
+//
+// Not OpenImageIO: its Debian build loads about 260 shared libraries at start-up (codecs,
+// GStreamer, OpenVDB...), measured at 0.5 s of CPU per process here, and every CTest test is a
+// process of its own: that was about half of the test suite's time. The two writers here load a
+// handful of small libraries. The CLI keeps OpenImageIO for the formats it writes.
+#include <squall/conformance.h>
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfOutputFile.h>
+
+#define STB_IMAGE_WRITE_STATIC  // its symbols stay in this file (tinygltf's library has its own)
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wunused-function"
+#include <stb/stb_image_write.h>
+#pragma GCC diagnostic pop
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <system_error>
+#include <vector>
+
+namespace squall::conformance {
+
+std::string writeImageFile(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels,
+                           const float* pixels) {
+  const std::string ext = path.extension().string();
+  if (ext != ".png" && ext != ".exr") return path.string() + ": only .png and .exr are written";
+  if (width == 0 || height == 0 || channels == 0 || channels > 4)
+    return path.string() + ": cannot write " + std::to_string(width) + "x" + std::to_string(height) + "x" +
+           std::to_string(channels) + " pixels";
+  std::error_code ec;
+  std::filesystem::create_directories(path.parent_path(), ec);
+  // Written beside the target and renamed when complete: never a half-written file.
+  const std::filesystem::path part = path.string() + ".part" + ext;
+  const size_t count = size_t(width) * height * channels;
+  if (ext == ".png") {
+    std::vector<uint8_t> bytes(count);
+    for (size_t i = 0; i < count; ++i) {
+      const float v = std::isnan(pixels[i]) ? 0.0f : std::clamp(pixels[i], 0.0f, 1.0f);
+      bytes[i] = uint8_t(std::lround(v * 255.0f));
+    }
+    if (!stbi_write_png(part.c_str(), int(width), int(height), int(channels), bytes.data(), int(width * channels)))
+      return "cannot write " + path.string();
+  } else {
+    static constexpr const char* kNames[4][4] = {{"Y"}, {"R", "G"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
+    try {
+      Imf::Header header(static_cast<int>(width), static_cast<int>(height));
+      Imf::FrameBuffer frame;
+      const size_t xStride = sizeof(float) * channels;
+      for (uint32_t c = 0; c < channels; ++c) {
+        const char* name = kNames[channels - 1][c];
+        header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+        frame.insert(name, Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(pixels + c)), xStride,
+                                      xStride * width));
+      }
+      Imf::OutputFile file(part.c_str(), header);
+      file.setFrameBuffer(frame);
+      file.writePixels(int(height));
+    } catch (const std::exception& e) {
+      std::filesystem::remove(part, ec);
+      return "cannot write " + path.string() + ": " + e.what();
+    }
+  }
+  std::filesystem::rename(part, path, ec);
+  if (ec) {
+    std::filesystem::remove(part, ec);
+    return "cannot write " + path.string() + ": " + ec.message();
+  }
+  return "";
+}
+
+}  // namespace squall::conformance
