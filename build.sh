@@ -35,14 +35,63 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
+packages_seconds=$SECONDS  # apt-get update and install, 0 when everything is there
+
 # lavapipe and the loader look for a runtime dir; headless machines often have none.
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp}
 
-build() {  # build DIR [cmake args...]
+build() {  # build DIR [cmake args...] [-- targets...]
+  local dir=$1 args=() targets=()
+  shift
+  while (($#)) && [[ $1 != -- ]]; do args+=("$1"); shift; done
+  (($#)) && { shift; targets=("$@"); }
+  cmake -S . -B "$dir" -G Ninja -DSQUALL_WERROR=ON "${args[@]}" >/dev/null
+  if ((${#targets[@]})); then
+    cmake --build "$dir" -j "$jobs" --target "${targets[@]}"
+  else
+    cmake --build "$dir" -j "$jobs"
+  fi
+}
+
+# Each stage's wall time, printed at the end (also when a stage fails); the normal stage's
+# slowest tests with them, so an issue can see what its tests add.
+timings=("$(printf '  %-12s %5d s' packages "$packages_seconds")")
+stage_name="" stage_start=0
+stage() {  # stage NAME COMMAND...
+  stage_name=$1 stage_start=$SECONDS
+  shift
+  "$@"
+  timings+=("$(printf '  %-12s %5d s' "$stage_name" $((SECONDS - stage_start)))")
+  stage_name=""
+}
+report() {
+  local rc=$?
+  [[ $mode == test ]] || return 0
+  echo
+  local log=build/ctest.log
+  [[ -f $log.part ]] && log=$log.part
+  if [[ -f $log ]]; then
+    echo "build.sh $mode: the ten slowest tests of the normal stage"
+    sed -nE 's/^.*Test +#[0-9]+: ([^ ]+) .* ([0-9]+\.[0-9]+) sec$/\2 \1/p' "$log" | sort -rn | head -10 |
+      awk '{printf "  %8.2f s  %s\n", $1, $2}'
+  fi
+  echo "build.sh $mode: wall time per stage"
+  printf '%s\n' "${timings[@]}"
+  [[ -n $stage_name ]] && printf '  %-12s %5d s  FAILED (exit %d)\n' "$stage_name" $((SECONDS - stage_start)) "$rc"
+  printf '  %-12s %5d s\n' total "$SECONDS"
+}
+trap report EXIT
+
+# Every test stage: the validation layer required (a test fails if it is missing), a timeout per
+# test (a hang fails its test, not the whole run), and no stage may find no tests.
+# CTest's output is kept in DIR/ctest.log as well.
+ctest_stage() {  # ctest_stage DIR [ctest args...]
   local dir=$1
   shift
-  cmake -S . -B "$dir" -G Ninja -DSQUALL_WERROR=ON "$@" >/dev/null
-  cmake --build "$dir" -j "$jobs"
+  rm -f "$dir/ctest.log"
+  SQUALL_REQUIRE_VALIDATION=1 ctest --test-dir "$dir" --output-on-failure --no-tests=error -j "$jobs" "$@" 2>&1 |
+    tee "$dir/ctest.log.part"
+  mv "$dir/ctest.log.part" "$dir/ctest.log"
 }
 
 case "$mode" in
@@ -52,10 +101,15 @@ case "$mode" in
     build/platforms/squall devices
     ;;
   test)
-    build build
-    # Every test runs with the validation layer on and fails if it is missing.
-    SQUALL_REQUIRE_VALIDATION=1 ctest --test-dir build --output-on-failure -j "$jobs"
-    build build-asan -DSQUALL_SANITIZE=address,undefined -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=Debug
+    # What each stage runs and why: README, "Tests and CI".
+    rm -f build/ctest.log build/ctest.log.part
+    stage build build build
+    stage tests ctest_stage build --timeout 600
+    # ASan/UBSan at -O1 (the ASan documentation's advice for reasonable speed) with line tables
+    # only (-g1: file and line in reports, a third less to compile and link than -g), every test
+    # but the cpu backend's next-gen frames (README, "Tests and CI", says why).
+    stage asan-build build build-asan -DSQUALL_SANITIZE=address,undefined -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=Debug \
+      "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1"
     # The validation layer and Mesa hold allocations past vkDestroyInstance; LeakSanitizer's
     # suppressions name those libraries (tests/keep_modules.cpp keeps them nameable), so what
     # it reports is squall's own. LeakSanitizer's own tracer now and then dies at exit
@@ -63,25 +117,25 @@ case "$mode" in
     # a failed test gets one more run, and a real leak or error fails both.
     # symbolize=0: the suppressions match by module, which needs no symbolizer, and GCC 12's
     # in-process symbolizer (libbacktrace) can deadlock at exit while reading the debug links of
-    # OpenImageIO's dependencies (an ASan report inside its readlink, seen in a cpu-backend
+    # a library's dependencies (an ASan report inside its readlink, seen in a cpu-backend
     # agreement test). Reports then name module+offset: `addr2line -e MODULE OFFSET`.
-    # --timeout: a hang fails its test instead of the whole CI run.
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=0 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
-      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 SQUALL_REQUIRE_VALIDATION=1 \
-      ctest --test-dir build-asan --output-on-failure -j "$jobs" --repeat until-pass:2 --timeout 900
+      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      stage asan-tests ctest_stage build-asan --repeat until-pass:2 --timeout 900 -E '/cpu_next_gen$'
     # ThreadSanitizer on the cpu backend alone: its worker pool, its tiles rasterized in parallel
     # and its lockstep fibers (annotated for TSan in backends/cpu/runtime/src/execution.cpp) are
     # threads squall owns and TSan sees whole. Vulkan and OpenGL are off in this build: here they
     # run on Mesa's lavapipe and llvmpipe, whose threads are not TSan-instrumented, so TSan sees
     # their accesses without the synchronization around them and reports races inside the driver
     # that squall can neither confirm nor fix. Any report fails its test (halt_on_error), and
-    # none is suppressed. The frame tests (label frame) are left out here: each takes minutes
-    # under TSan on two cores and runs the code paths the conformance, device and rain tests
-    # already cover; `ctest --test-dir build-tsan -L cpu` runs them too.
-    build build-tsan -DSQUALL_SANITIZE=thread -DSQUALL_CPU=ON -DSQUALL_VULKAN=OFF -DSQUALL_OPENGL=OFF \
-      -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
-    TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 SQUALL_REQUIRE_VALIDATION=1 \
-      ctest --test-dir build-tsan -L cpu -LE frame --output-on-failure -j "$jobs" --timeout 900
+    # none is suppressed. Only the executables of the tests it runs are built. The frame tests
+    # (label frame) are left out here: each takes minutes under TSan on two cores and runs the
+    # code paths the conformance, device and rain tests already cover.
+    stage tsan-build build build-tsan -DSQUALL_SANITIZE=thread -DSQUALL_CPU=ON -DSQUALL_VULKAN=OFF -DSQUALL_OPENGL=OFF \
+      -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
+      -- squall_conformance_tests squall_device_tests squall_cpu_tests squall_rain_tests
+    TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+      stage tsan-tests ctest_stage build-tsan -L cpu -LE frame --timeout 900
     ;;
   *)
     echo "usage: ./build.sh run|test" >&2
