@@ -79,6 +79,8 @@ report() {
   printf '%s\n' "${timings[@]}"
   [[ -n $stage_name ]] && printf '  %-12s %5d s  FAILED (exit %d)\n' "$stage_name" $((SECONDS - stage_start)) "$rc"
   printf '  %-12s %5d s\n' total "$SECONDS"
+  ((${#retries[@]})) && printf '%s\n' "${retries[@]}"
+  return 0
 }
 trap report EXIT
 
@@ -88,10 +90,39 @@ trap report EXIT
 ctest_stage() {  # ctest_stage DIR [ctest args...]
   local dir=$1
   shift
+  local rc=0
   rm -f "$dir/ctest.log"
   SQUALL_REQUIRE_VALIDATION=1 ctest --test-dir "$dir" --output-on-failure --no-tests=error -j "$jobs" "$@" 2>&1 |
-    tee "$dir/ctest.log.part"
+    tee "$dir/ctest.log.part" || rc=$?
   mv "$dir/ctest.log.part" "$dir/ctest.log"
+  return "$rc"
+}
+
+# LeakSanitizer's own tracer now and then dies at exit ("Tracer caught signal 11", while Mesa's
+# threads wind down), after the test has passed: 2 of 754 runs in a fresh-machine run, never in
+# 20 runs of the same test here. Only a failed test whose output shows that crash is run again,
+# up to 3 times, and each retry is printed with the stage times; any other failure fails the
+# stage at once.
+retries=()
+asan_tests() {  # asan_tests DIR [ctest args...]
+  local dir=$1 attempt failed n name
+  ctest_stage "$@" && return 0
+  for attempt in 1 2 3; do
+    failed=$dir/Testing/Temporary/LastTestsFailed.log
+    [[ -s $failed ]] || return 1
+    while IFS=: read -r n name; do
+      # The test's output in CTest's log of the last run, from "I/M Testing: NAME" to its end.
+      if ! awk -v t=" Testing: $name" 'substr($0, length($0) - length(t) + 1) == t {p = 1} p {print} p && /^<end of output>$/ {exit}' \
+          "$dir/Testing/Temporary/LastTest.log" | grep -q "^Tracer caught signal"; then
+        echo "build.sh: $name failed, and not by LeakSanitizer's tracer crash: not retried" >&2
+        return 1
+      fi
+      retries+=("  retry $attempt: $name (LeakSanitizer's tracer crashed at exit)")
+    done <"$failed"
+    echo "build.sh: running again the tests whose LeakSanitizer tracer crashed (retry $attempt of 3)"
+    SQUALL_REQUIRE_VALIDATION=1 ctest --test-dir "$dir" --output-on-failure --rerun-failed --timeout 900 && return 0
+  done
+  return 1
 }
 
 case "$mode" in
@@ -112,16 +143,14 @@ case "$mode" in
       "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1"
     # The validation layer and Mesa hold allocations past vkDestroyInstance; LeakSanitizer's
     # suppressions name those libraries (tests/keep_modules.cpp keeps them nameable), so what
-    # it reports is squall's own. LeakSanitizer's own tracer now and then dies at exit
-    # ("Tracer caught signal 11", while llvmpipe's threads wind down) after a test has passed:
-    # a failed test gets one more run, and a real leak or error fails both.
-    # symbolize=0: the suppressions match by module, which needs no symbolizer, and GCC 12's
-    # in-process symbolizer (libbacktrace) can deadlock at exit while reading the debug links of
-    # a library's dependencies (an ASan report inside its readlink, seen in a cpu-backend
-    # agreement test). Reports then name module+offset: `addr2line -e MODULE OFFSET`.
+    # it reports is squall's own. symbolize=0: the suppressions match by module, which needs no
+    # symbolizer, and GCC 12's in-process symbolizer (libbacktrace) can deadlock at exit while
+    # reading the debug links of a library's dependencies (an ASan report inside its readlink,
+    # seen in a cpu-backend agreement test). Reports then name module+offset:
+    # `addr2line -e MODULE OFFSET`.
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=0 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
       UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      stage asan-tests ctest_stage build-asan --repeat until-pass:2 --timeout 900 -E '/cpu_next_gen$'
+      stage asan-tests asan_tests build-asan --timeout 900 -E '/cpu_next_gen( |$)'
     # ThreadSanitizer on the cpu backend alone: its worker pool, its tiles rasterized in parallel
     # and its lockstep fibers (annotated for TSan in backends/cpu/runtime/src/execution.cpp) are
     # threads squall owns and TSan sees whole. Vulkan and OpenGL are off in this build: here they

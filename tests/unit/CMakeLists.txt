@@ -21,3 +21,5 @@ foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
   gtest_discover_tests(squall_device_tests TEST_PREFIX "device." TEST_FILTER "*/${backend}"
                        PROPERTIES LABELS ${backend})
 endforeach()
+# The tests of no one backend (the backend factory's own).
+gtest_discover_tests(squall_device_tests TEST_PREFIX "device." TEST_FILTER "Backends.*" PROPERTIES LABELS unit)
