@@ -98,14 +98,15 @@ ctest_stage() {  # ctest_stage DIR [ctest args...]
   return "$rc"
 }
 
-# LeakSanitizer's own tracer now and then dies at exit ("Tracer caught signal 11", while Mesa's
-# threads wind down), after the test has passed: 2 of 754 runs in a fresh-machine run, never in
-# 20 runs of the same test here. Only a failed test whose output shows that crash is run again,
-# up to 3 times, and each retry is printed with the stage times; any other failure fails the
-# stage at once.
+# LeakSanitizer's own tracer can die at exit ("Tracer caught signal 11", while Mesa's threads
+# wind down), after the test has passed. In a fresh-machine tree it did so at every run of
+# egl.opengl33.depth_test (same fault address each time), never in 20 runs of it here. Only a
+# failed test whose output shows that crash is run again: twice as it was, then once without the
+# leak check (ASan and UBSan still on), and each retry is printed with the stage times. Any
+# other failure fails the stage at once.
 retries=()
 asan_tests() {  # asan_tests DIR [ctest args...]
-  local dir=$1 attempt failed n name
+  local dir=$1 attempt failed n name options
   ctest_stage "$@" && return 0
   for attempt in 1 2 3; do
     failed=$dir/Testing/Temporary/LastTestsFailed.log
@@ -117,10 +118,17 @@ asan_tests() {  # asan_tests DIR [ctest args...]
         echo "build.sh: $name failed, and not by LeakSanitizer's tracer crash: not retried" >&2
         return 1
       fi
-      retries+=("  retry $attempt: $name (LeakSanitizer's tracer crashed at exit)")
+      if ((attempt < 3)); then
+        retries+=("  retry $attempt: $name (LeakSanitizer's tracer crashed at exit)")
+      else
+        retries+=("  retry $attempt: $name without the leak check (the tracer crashed at each of 3 runs)")
+      fi
     done <"$failed"
+    options=$ASAN_OPTIONS
+    ((attempt < 3)) || options=${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}
     echo "build.sh: running again the tests whose LeakSanitizer tracer crashed (retry $attempt of 3)"
-    SQUALL_REQUIRE_VALIDATION=1 ctest --test-dir "$dir" --output-on-failure --rerun-failed --timeout 900 && return 0
+    ASAN_OPTIONS=$options SQUALL_REQUIRE_VALIDATION=1 ctest --test-dir "$dir" --output-on-failure --rerun-failed --timeout 900 &&
+      return 0
   done
   return 1
 }
@@ -137,7 +145,7 @@ case "$mode" in
     stage build build build
     stage tests ctest_stage build --timeout 600
     # ASan/UBSan at -O1 (the ASan documentation's advice for reasonable speed) with line tables
-    # only (-g1: file and line in reports, a third less to compile and link than -g), every test
+    # only (-g1: file and line in reports, less debug information to compile and link), every test
     # but the cpu backend's next-gen frames (README, "Tests and CI", says why).
     stage asan-build build build-asan -DSQUALL_SANITIZE=address,undefined -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=Debug \
       "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1"

@@ -34,7 +34,8 @@ class RainFrameTest : public ::testing::TestWithParam<std::string> {
     return names;
   }
   // Next-gen with 1024^2 shadow cascades instead of its 4096^2: the shadows are not what these
-  // tests look at, and 16x fewer shadow texels made the cpu backend's rain tests 4x faster.
+  // tests look at, and 16x fewer shadow texels took the cpu backend's GeometryShaderAndInstanced
+  // test from 39 s to 4.6 s (268 s to 37 s under ASan).
   ResolvedTier tier(std::vector<std::string> sets, const rhi::Capabilities* caps = nullptr) const {
     sets.insert(sets.begin(), "shadow.size=1024");
     return resolveTier(frameSchema(), "next-gen", sets, caps ? *caps : device_->caps());
