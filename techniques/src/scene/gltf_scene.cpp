@@ -439,7 +439,6 @@ void Loader::checkVersion() const {
     return std::pair<int, int>(std::stoi(text.substr(0, dot)), std::stoi(text.substr(dot + 1)));
   };
   const tinygltf::Asset& asset = model_.asset;
-  if (asset.version.empty()) fail("asset.version is missing (required by glTF 2.0)");
   const auto [major, minor] = parse(asset.version, "asset.version");
   if (major != 2) fail("asset.version \"" + asset.version + "\": glTF " + std::to_string(major) + " is not supported (this loader reads glTF 2.x)");
   if (!asset.minVersion.empty()) {
