@@ -21,3 +21,6 @@ if(SQUALL_CPU)
   target_link_libraries(squall_backends PRIVATE squall::backend_cpu)
   target_compile_definitions(squall_backends PRIVATE SQUALL_HAVE_CPU=1)
 endif()
+
+# The conformance suite every backend is held to, as a library (the CLI and tests/conformance).
+add_subdirectory(conformance)

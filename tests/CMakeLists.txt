@@ -1,8 +1,7 @@
-# The conformance library is part of every build (the CLI runs it: `squall conformance`);
-# the test executables only with SQUALL_TESTS.
-
-add_subdirectory(conformance)
+# The test executables (the conformance library they share with the CLI is in
+# backends/conformance).
 if(SQUALL_TESTS)
+  add_subdirectory(conformance)
   add_subdirectory(unit)
   add_subdirectory(techniques)
   add_subdirectory(frame)

@@ -18,7 +18,7 @@
 // of the case (never from a backend), and the tolerance it uses is written beside it with the
 // reason. A case whose capability the device lacks is Skipped, with the reason, never Passed.
 // runCase turns anything the case throws into Failed, and fails the case on any validation or
-// debug message the device reports that is not in tests/conformance/validation-allowlist.txt.
+// debug message the device reports that is not in backends/conformance/validation-allowlist.txt.
 //
 // Writing a case (see src/cases_*.cpp):
 //
