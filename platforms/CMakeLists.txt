@@ -1,8 +1,8 @@
-# How devices come to exist on a system (headless first), and the `squall` command line.
-add_subdirectory(gl)
-find_package(CLI11 CONFIG REQUIRED)
-find_package(nlohmann_json REQUIRED)
-add_executable(squall cli/main.cpp cli/devices.cpp cli/conformance_table.cpp cli/render.cpp cli/tiers.cpp
-               cli/bench.cpp cli/frame_io.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
-target_link_libraries(squall PRIVATE squall::backends squall::techniques squall_conformance CLI11::CLI11
-                      OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+# platforms/: how a device and its context come to exist on a system, and the application.
+#   context/<api>/  below the backends, one seam per backend that needs one: gl/ (headless OSMesa
+#                   and EGL contexts, for backends/opengl). Each is built with its backend.
+#   cli/            on top of everything: the `squall` command line (build/platforms/squall).
+if(SQUALL_OPENGL)
+  add_subdirectory(context/gl)
+endif()
+add_subdirectory(cli)

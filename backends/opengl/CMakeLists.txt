@@ -1,6 +1,6 @@
 # The OpenGL backend: GL 4.5 core ("opengl") and a GL 3.3 core stand-in for lower-class
-# platforms ("opengl33"), on headless contexts from platforms/gl. Shaders are SPIRV-Cross's GLSL
-# of the same SPIR-V the other backends use, translated at run time.
+# platforms ("opengl33"), on headless contexts from platforms/context/gl. Shaders are
+# SPIRV-Cross's GLSL of the same SPIR-V the other backends use, translated at run time.
 find_package(spirv_cross_glsl REQUIRED CONFIG)
 
 add_library(squall_backend_opengl STATIC

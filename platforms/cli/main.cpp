@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   bool noValidation = false;
   auto* conf = app.add_subcommand("conformance", "Run the backend conformance suite and print a table per backend");
   conf->add_option("--backend", backend, "Run on this backend only (default: every backend built in)");
-  conf->add_option("--platform", platform, "The context platform of backends that have a choice (opengl: osmesa, egl)");
+  conf->add_option("--platform", platform, "The context platform of backends that have a choice (squall devices lists them)");
   conf->add_option("--case", only, "Run only the cases whose name contains this string");
   conf->add_flag("--no-validation", noValidation, "Run without the API validation layer");
 

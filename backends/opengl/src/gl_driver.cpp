@@ -109,9 +109,8 @@ void Context::label(GLenum type, GLuint id, std::string_view name) const {
 // ---------------------------------------------------------------------------------------------
 
 GLDriver::GLDriver(const rhi::DeviceDesc& desc, bool gl45) : ctx_(std::make_shared<Context>()) {
-  const platforms::gl::Platform platform = platforms::gl::choosePlatform(desc.platform);
   const int major = gl45 ? 4 : 3, minor = gl45 ? 5 : 3;
-  ctx_->platform = platforms::gl::createContext({platform, major, minor, desc.validation});
+  ctx_->platform = platforms::gl::createContext({desc.platform, major, minor, desc.validation});
   ctx_->gl45 = gl45;
   GL& gl = ctx_->gl;
   loadGL(gl, *ctx_->platform, gl45);
@@ -345,13 +344,13 @@ std::vector<std::string> GLDriver::takeMessages() {
 rhi::backend::BackendEntry entry45() {
   return {"opengl", [](const rhi::DeviceDesc& desc) -> std::unique_ptr<rhi::backend::Driver> {
             return std::make_unique<GLDriver>(desc, true);
-          }, "osmesa,egl"};
+          }, platforms::gl::platformList()};
 }
 
 rhi::backend::BackendEntry entry33() {
   return {"opengl33", [](const rhi::DeviceDesc& desc) -> std::unique_ptr<rhi::backend::Driver> {
             return std::make_unique<GLDriver>(desc, false);
-          }, "osmesa,egl"};
+          }, platforms::gl::platformList()};
 }
 
 }  // namespace squall::backends::opengl

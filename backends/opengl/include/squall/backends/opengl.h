@@ -2,8 +2,8 @@
 //   "opengl"    OpenGL 4.5 core: compute, storage buffers/images, indirect draws.
 //   "opengl33"  OpenGL 3.3 core, a stand-in for a lower-class platform: no compute, no storage
 //               buffers or images, no indirect draws (reported so in its capabilities).
-// The headless context comes from platforms/gl: DeviceDesc::platform "osmesa" (default) or
-// "egl"; with none given, $SQUALL_GL_PLATFORM.
+// The headless context comes from platforms/context/gl: DeviceDesc::platform one of its
+// platforms() ("osmesa", the default, or "egl"); with none given, $SQUALL_GL_PLATFORM.
 #pragma once
 
 #include <squall/rhi/driver.h>

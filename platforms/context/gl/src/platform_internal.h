@@ -6,6 +6,7 @@
 
 namespace squall::platforms::gl {
 
+// One per platform: the rows of the list in gl_context.cpp.
 std::unique_ptr<Context> createOSMesaContext(const ContextDesc& desc);
 std::unique_ptr<Context> createEGLContext(const ContextDesc& desc);
 

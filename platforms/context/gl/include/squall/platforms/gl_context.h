@@ -1,27 +1,27 @@
 // squall platforms — headless OpenGL contexts.
 //
-// A context is created without a window on one of two platforms, chosen at run time:
-//   * OSMesa (Mesa's off-screen library; removed from Mesa in 25.1),
-//   * EGL without a window: EGL_MESA_platform_surfaceless, else EGL_EXT_platform_device.
+// A context is created without a window on one of the platforms of platforms(), chosen at run
+// time:
+//   * "osmesa": OSMesa (Mesa's off-screen library; removed from Mesa in 25.1), the default,
+//   * "egl": EGL without a window: EGL_MESA_platform_surfaceless, else EGL_EXT_platform_device.
 // The libraries are loaded with dlopen: a machine without them gets a squall::Error naming the
 // missing library, not a loader failure at start-up. Rendering always goes to framebuffer
 // objects; the context's default framebuffer (if any) is never used.
+//
+// A new platform is a new Context class (a file beside osmesa_context.cpp) and one row of the
+// list in gl_context.cpp; the GL backends, the registry and `squall devices` take their list
+// from platforms().
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 
 namespace squall::platforms::gl {
 
-enum class Platform { OSMesa, EGL };
-
-// The requested platform ("osmesa" or "egl"); when empty, $SQUALL_GL_PLATFORM; when that is
-// unset too, OSMesa. Throws Error on any other value.
-Platform choosePlatform(const std::string& requested);
-const char* toString(Platform p);
-
 struct ContextDesc {
-  Platform platform = Platform::OSMesa;
+  // A name of platforms(); when empty, $SQUALL_GL_PLATFORM; when that is unset too, the first.
+  std::string platform;
   int major = 4, minor = 5;  // a core profile of this version (or a compatible later one)
   bool debug = true;         // ask for a debug context where the platform can
 };
@@ -39,7 +39,18 @@ class Context {
   virtual bool debugFlagRequested() const = 0;
 };
 
-// Throws squall::Error naming the platform, the library and the reason.
+// The headless platforms, default first: the one list of them.
+struct Platform {
+  const char* name;  // its DeviceDesc::platform and $SQUALL_GL_PLATFORM value
+  std::unique_ptr<Context> (*create)(const ContextDesc& desc);
+};
+std::span<const Platform> platforms();
+// Their names, comma-separated, default first ("osmesa,egl"): BackendEntry::platforms of the GL
+// backends.
+const char* platformList();
+
+// Throws squall::Error naming the platform, the library and the reason; or, for a platform
+// name (or $SQUALL_GL_PLATFORM) that is not in platforms(), naming those that are.
 std::unique_ptr<Context> createContext(const ContextDesc& desc);
 
 }  // namespace squall::platforms::gl
