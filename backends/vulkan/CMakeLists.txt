@@ -1,4 +1,5 @@
-# The Vulkan backend: Vulkan 1.2+ with dynamic rendering, headless.
+# The Vulkan backend: Vulkan 1.2+ with dynamic rendering, on an instance and a physical device
+# from platforms/context/vulkan (headless).
 find_package(Vulkan REQUIRED)
 
 add_library(squall_backend_vulkan STATIC
@@ -11,5 +12,6 @@ add_library(squall_backend_vulkan STATIC
 )
 add_library(squall::backend_vulkan ALIAS squall_backend_vulkan)
 target_include_directories(squall_backend_vulkan PUBLIC include PRIVATE src)
-# Public: vulkan_native.h (benchmarks only) exposes Vulkan handles.
-target_link_libraries(squall_backend_vulkan PUBLIC squall::rhi Vulkan::Vulkan)
+# Public: vulkan_native.h (benchmarks only) exposes Vulkan handles. The instance and the
+# physical device come from platforms/context/vulkan.
+target_link_libraries(squall_backend_vulkan PUBLIC squall::rhi Vulkan::Vulkan PRIVATE squall::platform_vulkan)

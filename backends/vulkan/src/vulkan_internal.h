@@ -1,7 +1,8 @@
 // squall Vulkan backend — internal types shared by the backend's sources.
 //
 // Layout of the backend:
-//   vulkan_instance.cpp   instance, debug messenger, physical device choice, VkDevice
+//   vulkan_instance.cpp   the Context and the VkDevice (the instance, its debug messenger and
+//                         the physical device come from platforms/context/vulkan)
 //   vulkan_format.cpp     format / enum mappings and the capabilities report
 //   vulkan_resources.cpp  buffers, textures (+ cached views), samplers, memory
 //   vulkan_pipeline.cpp   shader modules, descriptor set layouts, pipelines
@@ -13,6 +14,7 @@
 // are global memory barriers and no per-image layout is tracked.
 #pragma once
 
+#include <squall/platforms/vulkan_instance.h>
 #include <squall/rhi/driver.h>
 
 #include <vulkan/vulkan.h>
@@ -44,9 +46,9 @@ T vkStruct(VkStructureType type) {
 
 // ---------------------------------------------------------------------------------------------
 // Errors.
-const char* resultName(VkResult r);
+using platforms::vulkan::resultName;
 // Throws squall::Error "<call> failed for <what>: <VK_ERROR_...>".
-[[noreturn]] void fail(std::string_view call, std::string_view what, VkResult r);
+using platforms::vulkan::fail;
 inline void check(VkResult r, const char* call, std::string_view what) {
   if (r != VK_SUCCESS) fail(call, what, r);
 }
@@ -87,7 +89,8 @@ struct Retired {
 // The instance, device and everything the objects need; shared (shared_ptr) by the driver and
 // every object so that destruction order never leaves an object without its device.
 struct Context {
-  VkInstance instance = VK_NULL_HANDLE;
+  std::unique_ptr<platforms::vulkan::Instance> platform;  // the instance and its messenger
+  VkInstance instance = VK_NULL_HANDLE;                   // platform->handle()
   VkPhysicalDevice physical = VK_NULL_HANDLE;
   VkDevice device = VK_NULL_HANDLE;
   VkQueue queue = VK_NULL_HANDLE;
@@ -100,13 +103,9 @@ struct Context {
   // Pipeline stages barriers may name (geometry only with the geometryShader feature).
   VkPipelineStageFlags stageMask = ~0u;
 
-  // VK_EXT_debug_utils (instance extension): messenger always when present; names and labels
-  // only with DeviceDesc::debugNames.
-  bool debugUtils = false;
+  // VK_EXT_debug_utils (instance extension): the platform's messenger always when present;
+  // names and labels only with DeviceDesc::debugNames.
   bool debugNames = false;
-  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
-  PFN_vkCreateDebugUtilsMessengerEXT createMessenger = nullptr;
-  PFN_vkDestroyDebugUtilsMessengerEXT destroyMessenger = nullptr;
   PFN_vkSetDebugUtilsObjectNameEXT setObjectName = nullptr;
   PFN_vkCmdBeginDebugUtilsLabelEXT cmdBeginLabel = nullptr;
   PFN_vkCmdEndDebugUtilsLabelEXT cmdEndLabel = nullptr;
@@ -147,8 +146,9 @@ struct Context {
   void destroyRetired(bool all);  // frees retired images whose serial completed (or all)
 };
 
-// Creates instance, messenger and device; fills info and the parts of caps that come from
-// device features and limits (vulkan_instance.cpp). Formats are filled by fillFormatCaps.
+// Creates the instance (through the platform) and the device; fills info and the parts of caps
+// that come from device features and limits (vulkan_instance.cpp). Formats are filled by
+// fillFormatCaps.
 std::shared_ptr<Context> createContext(const rhi::DeviceDesc& desc, rhi::DeviceInfo& info,
                                        rhi::Capabilities& caps);
 void fillFormatCaps(const Context& ctx, rhi::Capabilities& caps);
