@@ -8,11 +8,15 @@ target_link_libraries(squall_shaders_runtime PUBLIC squall::rhi)
 add_executable(squall_embed_shaders tools/embed_shaders.cpp)
 target_link_libraries(squall_embed_shaders PRIVATE squall::rhi)
 
-# The technique passes' shaders: every stage file in this folder.
-file(GLOB SQUALL_PASS_SHADERS CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+# The technique modules' shaders: shaders/<module>/ for techniques/<module>/, and common/ for what
+# the frame gives every module (the frame's uniforms, the full-screen triangle, the scene's depth).
+# A shader's name is its path here ("lighting/lighting.frag"); #include "frame_common.glsl"
+# finds common/.
+file(GLOB_RECURSE SQUALL_PASS_SHADERS CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
      ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CMAKE_CURRENT_SOURCE_DIR}/*.geom
      ${CMAKE_CURRENT_SOURCE_DIR}/*.frag ${CMAKE_CURRENT_SOURCE_DIR}/*.comp)
+list(SORT SQUALL_PASS_SHADERS)
 if(SQUALL_PASS_SHADERS)
   squall_add_shader_library(squall_pass_shaders SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}
-                            SOURCES ${SQUALL_PASS_SHADERS})
+                            SOURCES ${SQUALL_PASS_SHADERS} INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/common)
 endif()

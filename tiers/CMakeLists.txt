@@ -36,7 +36,7 @@ namespace {
 
 @SQUALL_TIER_ARRAYS@}  // namespace
 
-// {name, file contents}, sorted by name; declared in techniques/src/tiers/resolve.cpp.
+// {name, file contents}, sorted by name; declared in techniques/tiers/resolve.cpp.
 std::vector<std::pair<std::string_view, std::string_view>> embeddedTierFiles() {
   return {
 @SQUALL_TIER_ENTRIES@  };

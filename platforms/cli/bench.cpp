@@ -147,11 +147,19 @@ int bench(const BenchArgs& a) {
                     ms < 0 ? "-" : (std::to_string(ms).substr(0, std::to_string(ms).find('.') + 3)).c_str(),
                     double(p.createdBytes) / (1 << 20));
       }
-      if (renderer.rainDrops() > 0) {
-        run["rain_state_bytes"] = renderer.rainBytes();
-        run["rain_drops"] = renderer.rainDrops();
-        std::printf("%-8s %-12s %-18s %10s %10.2f  (%u drops: buffers kept across frames)\n", backend.c_str(),
-                    tierName.c_str(), "rain state", "", double(renderer.rainBytes()) / (1 << 20), renderer.rainDrops());
+      // What each module keeps across frames (the rain's simulation state), with its counters.
+      for (const auto& [name, technique] : renderer.techniques()) {
+        const uint64_t bytes = technique->bytes();
+        if (bytes == 0) continue;
+        run[name + "_state_bytes"] = bytes;
+        std::string figures;
+        for (const auto& [counter, value] : technique->counters()) {
+          run[name + "_" + counter] = value;
+          figures += (figures.empty() ? "" : ", ") + std::to_string(value) + " " + counter;
+        }
+        std::printf("%-8s %-12s %-18s %10s %10.2f  (%s%sbuffers kept across frames)\n", backend.c_str(),
+                    tierName.c_str(), (name + " state").c_str(), "", double(bytes) / (1 << 20), figures.c_str(),
+                    figures.empty() ? "" : ": ");
       }
       run["passes"] = passes;
       std::printf("%-8s %-12s %-18s %10.2f %10.2f  (frame wall time; memory after aliasing)\n", backend.c_str(),

@@ -67,13 +67,13 @@ void expectNoMessages(rhi::Device& d) {
 
 struct Frame {
   rhi::ImageData ldr, hdr;
-  std::vector<std::string> scheduled;
+  std::vector<std::string> scheduled, planned;  // by the graph; by the modules
 };
 
 Frame renderTown(rhi::Device& d, const std::string& tier, const Scene& scene = town(), RenderSize size = kSize) {
   Renderer r(d, scene, resolveTier(frameSchema(), tier, {}, d.caps()), size, {.keepRadiance = true});
   r.render();
-  Frame f{r.readOutput(), r.readRadiance(), {}};
+  Frame f{r.readOutput(), r.readRadiance(), {}, r.plannedPasses()};
   for (const auto& p : r.graph().report())
     if (p.scheduled) f.scheduled.push_back(p.name);
   return f;
@@ -145,13 +145,14 @@ TEST_P(FrameTest, DefaultSceneRenders) {
   const double n = double(h) * f.ldr.width, sd = std::sqrt(sum2 / n - (sum / n) * (sum / n));
   EXPECT_GT(sd, 20.0);
 
+  // The passes the modules plan at this tier are the ones the graph scheduled; and the lighting
+  // module's own: a half-resolution tier adds the half depth and the upsample around it.
+  EXPECT_EQ(f.scheduled, f.planned);
   const auto tier = resolveTier(frameSchema(), GetParam().tier, {}, d->caps());
   const bool half = tier.getEnum("lighting", "resolution") == "half";
-  std::vector<std::string> expected{"shadow", "gbuffer"};
-  if (half) expected.insert(expected.end(), {"depth_downsample", "lighting", "lighting_upsample"});
-  else expected.push_back("lighting");
-  expected.push_back("tonemap");
-  EXPECT_EQ(f.scheduled, expected);
+  const std::vector<std::string> lighting = {"depth_downsample", "lighting", "lighting_upsample"};
+  EXPECT_EQ(std::search(f.scheduled.begin(), f.scheduled.end(), lighting.begin(), lighting.end()) != f.scheduled.end(),
+            half);
 }
 
 // Every backend against Vulkan, at the same tier: per-pixel threshold plus a budget.

@@ -4,11 +4,11 @@
 #include <squall/backends.h>
 #include <squall/conformance.h>
 #include <squall/techniques/frame.h>
+#include <squall/techniques/rain.h>
 
 #include <algorithm>
 #include <cstdlib>
 
-#include "rain/rain_simulation.h"
 
 namespace squall::techniques {
 namespace {
@@ -26,6 +26,7 @@ class RainFrameTest : public ::testing::TestWithParam<std::string> {
     for (const auto& m : device_->takeMessages())
       if (!conformance::isAllowed(m, conformance::validationAllowList())) ADD_FAILURE() << "validation: " << m;
   }
+  static const rain::Rain* rainOf(const Renderer& r) { return r.technique<rain::Rain>("rain"); }
   bool canRain() const { return device_->caps().compute && device_->caps().storageBuffers; }
   static std::vector<std::string> scheduled(const Renderer& r) {
     std::vector<std::string> names;
@@ -49,7 +50,7 @@ TEST_P(RainFrameTest, DryWeatherSchedulesAndAllocatesNoRain) {
   scene_.weather.rain = 0;
   Renderer r(*device_, scene_, tier({}), kSize);
   r.render();
-  EXPECT_EQ(r.rain(), nullptr);
+  EXPECT_EQ(rainOf(r), nullptr);
   for (const auto& name : scheduled(r)) EXPECT_NE(name.rfind("rain", 0), 0u) << name;
   for (const auto& p : r.graph().report()) EXPECT_NE(p.name.rfind("rain", 0), 0u) << p.name << " was even declared";
 }
@@ -59,21 +60,32 @@ TEST_P(RainFrameTest, RainyWeatherSchedulesTheRainPasses) {
   Renderer r(*device_, scene_, tier({"rain.max_drops=20000"}), kSize);
   if (!canRain()) {
     r.render();
-    EXPECT_EQ(r.rain(), nullptr);
+    EXPECT_EQ(rainOf(r), nullptr);
     ASSERT_EQ(r.notes().size(), 1u);
     EXPECT_NE(r.notes()[0].find("lacks compute"), std::string::npos) << r.notes()[0];
     GTEST_SKIP() << "no compute: rain is left out, and said so";
   }
   for (int f = 0; f < 3; ++f) r.render();
-  ASSERT_NE(r.rain(), nullptr);
-  EXPECT_EQ(r.rain()->dropCount(), 9999u);  // 20000 x 0.5, a multiple of 9
-  EXPECT_EQ(scheduled(r),
-            (std::vector<std::string>{"rain_map", "rain_update", "rain_spawn", "shadow", "gbuffer", "rain_collide",
-                                      "rain_bounce", "lighting", "rain_draw", "tonemap"}));
+  ASSERT_NE(rainOf(r), nullptr);
+  EXPECT_EQ(rainOf(r)->simulation().dropCount(), 9999u);  // 20000 x 0.5, a multiple of 9
+  // The rain module's passes, in its phases: the simulation before the shadows, the collision
+  // after the G-buffer, the drops over the lit radiance.
+  const std::vector<std::string> passes = scheduled(r);
+  EXPECT_EQ(passes, r.plannedPasses());
+  std::vector<std::string> rainPasses;
+  for (const auto& name : passes)
+    if (name.rfind("rain", 0) == 0) rainPasses.push_back(name);
+  EXPECT_EQ(rainPasses, (std::vector<std::string>{"rain_map", "rain_update", "rain_spawn", "rain_collide", "rain_bounce",
+                                                  "rain_draw"}));
+  auto at = [&](const char* name) { return std::find(passes.begin(), passes.end(), name) - passes.begin(); };
+  EXPECT_LT(at("rain_spawn"), at("shadow"));
+  EXPECT_LT(at("gbuffer"), at("rain_collide"));
+  EXPECT_LT(at("lighting"), at("rain_draw"));
+  EXPECT_LT(at("rain_draw"), at("tonemap"));
 }
 
 // The same simulation drawn by both paths: the streak corners come from one function
-// (shaders/rain_draw.glsl), so the images differ only where blending order or bounce ring
+// (shaders/rain/rain_draw.glsl), so the images differ only where blending order or bounce ring
 // slots (atomic order) differ: at most 2 8-bit levels, on at most 0.5% of the pixels.
 TEST_P(RainFrameTest, GeometryShaderAndInstancedDrawTheSameRain) {
   if (!canRain() || !device_->caps().geometryShader) GTEST_SKIP() << "needs compute and geometry shaders";
@@ -117,12 +129,12 @@ TEST_P(RainFrameTest, OnlyClustersInTheViewAreDrawn) {
   look.target = eye + glm::vec3(1, 0, 0);  // east, level
   r.setCamera(look);
   r.render();
-  EXPECT_GT(r.rainClustersDrawn(), 0u);
-  EXPECT_LT(r.rainClustersDrawn(), 9u);
+  EXPECT_GT(rainOf(r)->clustersDrawn(), 0u);
+  EXPECT_LT(rainOf(r)->clustersDrawn(), 9u);
   look.target = eye + glm::vec3(0, -1, 0.001f);  // straight down: the drops below are in front
   r.setCamera(look);
   r.render();
-  EXPECT_GT(r.rainClustersDrawn(), 0u);
+  EXPECT_GT(rainOf(r)->clustersDrawn(), 0u);
 }
 
 // A device without geometry shaders: current-gen's geometry-shader rain falls back to the

@@ -1,4 +1,4 @@
-# The GPU rain simulation (techniques/src/rain/): terminal velocity, uniformity of the clusters,
+# The GPU rain simulation (techniques/rain/): terminal velocity, uniformity of the clusters,
 # rain-map occlusion, depth-buffer collisions and bounces, and the hard cases, on every backend
 # built in (labels "rain" and the backend's name; skipped where the device has no compute).
 find_package(GTest REQUIRED)
@@ -6,8 +6,6 @@ include(GoogleTest)
 add_executable(squall_rain_tests rain_simulation_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
 target_link_libraries(squall_rain_tests PRIVATE squall::techniques squall::backends squall_conformance
                       GTest::gtest_main)
-# The simulation's header is private to the technique layer.
-target_include_directories(squall_rain_tests PRIVATE ${CMAKE_SOURCE_DIR}/techniques/src)
 set_property(DIRECTORY PROPERTY LABELS rain)
 foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
   gtest_discover_tests(squall_rain_tests TEST_PREFIX "rain." TEST_FILTER "*/${backend}_*"

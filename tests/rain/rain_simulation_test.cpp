@@ -10,7 +10,7 @@
 //   - hard cases: dt = 0, a 1 s hitch, 40 m/s wind, no drops, too many drops, bad sizes and
 //     intensity; and in every test no NaN and no drop lost from the pool.
 // The Vulkan validation layer and GL debug output are on; any message fails the test.
-#include "rain/rain_simulation.h"
+#include <squall/techniques/rain.h>
 
 #include <gtest/gtest.h>
 #include <squall/backends.h>

@@ -5,21 +5,17 @@
 //   renderer.render();                           // records, submits and waits for one frame
 //   rhi::ImageData png = renderer.readOutput();  // RGBA8 sRGB, top row first
 //
-// Passes (techniques/src/passes/), each scheduled only when the scene and tier need it:
-//   shadow            the sun's cascaded shadow map (not when the sun is down)
-//   gbuffer           albedo + wetness, normal + roughness + metalness, depth
-//   depth_downsample  half-resolution depth (only for a half-resolution pass)
-//   lighting          sun with shadow, sky ambient, sky background (full or half resolution)
-//   lighting_upsample depth-aware upsample of half-resolution lighting
-//   rain_map, rain_spawn, rain_update, rain_collide, rain_bounce, rain_draw
-//                     GPU rain (only for a scene with rain, on a device with compute)
-//   tonemap           exposure and tone mapping into the output
+// The frame is assembled from technique modules (technique.h; the built-in ones are
+// builtinTechniques(): shadow, gbuffer, lighting, rain, tonemap), each scheduling its passes
+// only when the scene and tier need them. Which passes a module schedules at its settings:
+// Technique::passes(); those of this renderer: Renderer::plannedPasses().
 #pragma once
 
 #include <squall/rhi/device.h>
 #include <squall/techniques/frame_graph.h>
 #include <squall/techniques/scene.h>
 #include <squall/techniques/sky.h>
+#include <squall/techniques/technique.h>
 #include <squall/techniques/tiers.h>
 
 #include <memory>
@@ -28,17 +24,11 @@
 
 namespace squall::techniques {
 
-namespace rain {
-class RainSimulation;
-}
-
-struct RenderSize {
-  uint32_t width = 1280;
-  uint32_t height = 720;
-};
-
 struct RenderOptions {
   bool keepRadiance = false;  // keep the linear HDR image (before exposure) for readRadiance
+  // The modules of the frame, in frame order; empty: builtinTechniques(). The tier must have
+  // been resolved against their keys (techniqueSchema(techniques)).
+  std::vector<TechniqueEntry> techniques;
 };
 
 class Renderer {
@@ -69,27 +59,31 @@ class Renderer {
   };
   const std::vector<PassTime>& timings() const { return timings_; }
   uint64_t sceneBytes() const;  // vertex, index and texture memory of the uploaded scene
-  // The rain simulation: null when the scene has no rain (nothing of it is allocated) or the
-  // device cannot run it (notes() says so).
-  const rain::RainSimulation* rain() const;
-  uint32_t rainClustersDrawn() const;  // of the 3x3 clusters, those in the view last frame
-  uint32_t rainDrops() const;          // 0 without rain
-  uint64_t rainBytes() const;          // the rain's buffers (simulation state, quad indices)
+  // The modules made for this scene, tier and device, in frame order, by entry name.
+  std::vector<std::pair<std::string, const Technique*>> techniques() const;
+  // The module of that entry name and type, or null if it was not made (the scene did not need
+  // it, or the device cannot run it: notes() says so).
+  template <class T>
+  const T* technique(std::string_view name) const {
+    return dynamic_cast<const T*>(findTechnique(name));
+  }
+  // The passes the modules plan for a frame, in the order they are added (by phase, then by
+  // module): what graph() reports as scheduled.
+  std::vector<std::string> plannedPasses() const;
   // What the renderer left out on this device and why (e.g. rain without compute).
   const std::vector<std::string>& notes() const { return notes_; }
-  const SunSky& sky() const { return sky_; }
+  const SunSky& sky() const;
   const ResolvedTier& tier() const { return tier_; }
   RenderSize size() const { return size_; }
 
   struct Impl;
 
  private:
-  void createRain(const Weather& weather);
+  const Technique* findTechnique(std::string_view name) const;
   rhi::Device& device_;
   ResolvedTier tier_;
   RenderSize size_;
   RenderOptions options_;
-  SunSky sky_;
   std::unique_ptr<Impl> impl_;
   std::vector<PassTime> timings_;
   std::vector<std::string> notes_;

@@ -15,7 +15,7 @@
 //     return [depth](PassContext& ctx) { ... ctx.texture(depth) ... };  // ... record later
 //   });
 //   graph.addPass("lighting", [&](PassBuilder& b) { b.read(depth); b.write(output); return ...; });
-//   graph.compile(device, pool);   // culls, allocates, aliases
+//   graph.compile(pool);           // culls, allocates, aliases (pool: a ResourcePool)
 //   graph.execute(commandList);
 #pragma once
 

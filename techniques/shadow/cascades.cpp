@@ -8,42 +8,28 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/matrix.hpp>
 
-#include "frame_context.h"
+#include "shadow/shadow.h"
 
-namespace squall::techniques::passes {
+namespace squall::techniques::shadow {
 
-bool inFrustum(const glm::mat4& m, const glm::vec3& mn, const glm::vec3& mx) {
-  // Planes from the rows of the matrix (Gribb & Hartmann), Vulkan clip: 0 <= z <= w.
-  const glm::vec4 r0(m[0][0], m[1][0], m[2][0], m[3][0]), r1(m[0][1], m[1][1], m[2][1], m[3][1]);
-  const glm::vec4 r2(m[0][2], m[1][2], m[2][2], m[3][2]), r3(m[0][3], m[1][3], m[2][3], m[3][3]);
-  const glm::vec4 planes[6] = {r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2, r3 - r2};
-  for (const auto& p : planes) {
-    // The box corner furthest along the plane normal.
-    const glm::vec3 c(p.x >= 0 ? mx.x : mn.x, p.y >= 0 ? mx.y : mn.y, p.z >= 0 ? mx.z : mn.z);
-    if (glm::dot(glm::vec3(p), c) + p.w < 0) return false;
-  }
-  return true;
-}
-
-void fitCascades(FrameContext& ctx, const glm::mat4& view, float fovY, float aspect, float nearPlane,
+void fitCascades(const Settings& s, FrameUniforms& u, const glm::mat4& view, float fovY, float aspect, float nearPlane,
                  const glm::vec3& boundsMin, const glm::vec3& boundsMax) {
-  const Settings& s = ctx.settings;
   const glm::mat4 invView = glm::inverse(view);
-  const glm::vec3 sun = glm::vec3(ctx.uniforms.sunDirection);
+  const glm::vec3 sun = glm::vec3(u.sunDirection);
   const glm::vec3 up = std::abs(sun.y) > 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
   const float tanY = std::tan(fovY * 0.5f), tanX = tanY * aspect;
   const glm::vec3 sceneCentre = 0.5f * (boundsMin + boundsMax);
   const float sceneRadius = 0.5f * glm::length(boundsMax - boundsMin);
 
   float splitNear = nearPlane;
-  ctx.uniforms.cascadeFar = glm::vec4(0);
-  ctx.uniforms.cascadeTexel = glm::vec4(0);
-  for (uint32_t c = 0; c < 4; ++c) ctx.uniforms.cascadeViewProj[c] = glm::mat4(1);
+  u.cascadeFar = glm::vec4(0);
+  u.cascadeTexel = glm::vec4(0);
+  for (uint32_t c = 0; c < 4; ++c) u.cascadeViewProj[c] = glm::mat4(1);
   for (uint32_t c = 0; c < s.cascades; ++c) {
     const float t = float(c + 1) / float(s.cascades);
-    const float logSplit = nearPlane * std::pow(s.shadowDistance / nearPlane, t);
-    const float uniformSplit = nearPlane + (s.shadowDistance - nearPlane) * t;
-    const float splitFar = c + 1 == s.cascades ? s.shadowDistance : 0.75f * logSplit + 0.25f * uniformSplit;
+    const float logSplit = nearPlane * std::pow(s.distance / nearPlane, t);
+    const float uniformSplit = nearPlane + (s.distance - nearPlane) * t;
+    const float splitFar = c + 1 == s.cascades ? s.distance : 0.75f * logSplit + 0.25f * uniformSplit;
 
     // The slice's bounding sphere in view space: centred on the view axis where it is smallest.
     const float k2 = tanX * tanX + tanY * tanY;
@@ -56,17 +42,17 @@ void fitCascades(FrameContext& ctx, const glm::mat4& view, float fovY, float asp
     // Light view looking along -sun, its depth range covering the whole scene so that casters
     // outside the slice still cast into it.
     glm::mat4 lightView = glm::lookAt(centre + sun * (sceneRadius + radius), centre, up);
-    const float texel = 2 * radius / float(s.shadowSize);
+    const float texel = 2 * radius / float(s.size);
     glm::vec4 origin = lightView * glm::vec4(centre, 1);
     const glm::vec2 snapped = glm::floor(glm::vec2(origin) / texel) * texel;
     lightView = glm::translate(glm::mat4(1), glm::vec3(snapped - glm::vec2(origin), 0)) * lightView;
     const float depthExtent = 2 * (sceneRadius + radius) + glm::length(centre - sceneCentre);
     const glm::mat4 proj = glm::orthoRH_ZO(-radius, radius, -radius, radius, 0.0f, depthExtent);
-    ctx.uniforms.cascadeViewProj[c] = proj * lightView;
-    ctx.uniforms.cascadeFar[c] = splitFar;
-    ctx.uniforms.cascadeTexel[c] = texel;
+    u.cascadeViewProj[c] = proj * lightView;
+    u.cascadeFar[c] = splitFar;
+    u.cascadeTexel[c] = texel;
     splitNear = splitFar;
   }
 }
 
-}  // namespace squall::techniques::passes
+}  // namespace squall::techniques::shadow

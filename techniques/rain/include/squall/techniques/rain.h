@@ -1,15 +1,19 @@
-// GPU rain simulation: drops in a 3x3 grid of clusters around the camera (shaders/rain_common.glsl
+// The rain module (techniques/rain/): GPU rain simulated in compute and drawn over the radiance.
+//
+// The simulation: drops in a 3x3 grid of clusters around the camera (shaders/rain/rain_common.glsl
 // says how clusters map to cells), spawned and updated in compute, killed by the top-down rain
 // map (no rain under roofs), collided against the depth buffer in screen space, where a hit
 // drop dies and spawns bounce drops that are simulated in their own pass.
 //
 // The buffers persist across frames (the simulation's state); each frame's graph imports them.
-// Nothing here is created when the scene has no rain: the Renderer makes a RainSimulation only
-// for rain > 0.
+// Nothing here is created when the scene has no rain: the module, and so its RainSimulation,
+// is made only for rain > 0 on a device with compute and storage buffers.
 #pragma once
 
 #include <squall/rhi/device.h>
+#include <squall/rhi/owned.h>
 #include <squall/techniques/frame_graph.h>
+#include <squall/techniques/technique.h>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec2.hpp>
@@ -77,7 +81,6 @@ class RainSimulation {
   // if the buffer would exceed the device's limits, and naming the capability if the device
   // lacks compute or storage buffers.
   RainSimulation(rhi::Device& device, const RainSettings& settings, const glm::vec3& camera);
-  ~RainSimulation();
   RainSimulation(const RainSimulation&) = delete;
   RainSimulation& operator=(const RainSimulation&) = delete;
 
@@ -117,11 +120,27 @@ class RainSimulation {
   uint32_t dropsPerCluster_ = 0;
   RainUniforms uniforms_{};
   uint32_t frame_ = 0;
-  rhi::Buffer drops_, bounces_, counters_;
-  std::vector<rhi::Shader> shaders_;
-  rhi::Pipeline spawn_, update_, collide_, bounce_;
-  rhi::Sampler point_;
-  rhi::Texture openSky_;  // 1x1 D32F at 1: the rain map when none is given
+  rhi::Owned<rhi::Buffer> drops_, bounces_, counters_;
+  std::vector<rhi::Owned<rhi::Shader>> shaders_;
+  rhi::Owned<rhi::Pipeline> spawn_, update_, collide_, bounce_;
+  rhi::Owned<rhi::Sampler> point_;
+  rhi::Owned<rhi::Texture> openSky_;  // 1x1 D32F at 1: the rain map when none is given
+};
+
+// The module in the frame (Renderer::technique<rain::Rain>("rain")): the simulation, the rain
+// map (the scene's depth from above over the clusters, 128 x 128), and the drops drawn by
+// geometry shader or by indexed manual instancing (tier key rain.draw).
+// Reads "scene.depth" and "radiance"; publishes the radiance with the drops drawn over it.
+class Rain : public Technique {
+ public:
+  const RainSimulation& simulation() const { return simulation_; }
+  uint32_t clustersDrawn() const { return clustersDrawn_; }  // of the 3x3, in the view last frame
+
+ protected:
+  explicit Rain(rhi::Device& device, const RainSettings& settings, const glm::vec3& camera)
+      : simulation_(device, settings, camera) {}
+  RainSimulation simulation_;
+  uint32_t clustersDrawn_ = 0;
 };
 
 }  // namespace squall::techniques::rain

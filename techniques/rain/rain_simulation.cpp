@@ -1,5 +1,5 @@
 // The rain simulation's host side: settings checked against physics and the device, the
-// initial drops, and the four compute passes (shaders/rain_{spawn,update,collide,bounce}.comp).
+// initial drops, and the four compute passes (shaders/rain/rain_{spawn,update,collide,bounce}.comp).
 //
 // Order in a frame: rain_update (every live drop falls one step, is wrapped into its cluster's
 // cell and dies under the rain map or below the kill depth), rain_spawn (the dead drops start
@@ -7,7 +7,7 @@
 // on the depth buffer's surfaces die and spawn bounces) and rain_bounce. After rain_spawn every
 // drop is alive; a drop that a collision kills is dead (w = 0, not drawn) until the next frame's
 // rain_spawn.
-#include "rain/rain_simulation.h"
+#include <squall/techniques/rain.h>
 
 #include <squall/shaders.h>
 
@@ -173,42 +173,35 @@ RainSimulation::RainSimulation(rhi::Device& device, const RainSettings& settings
     drops[i].velocityLife = glm::vec4(s.wind.x, -terminalVelocity(d), s.wind.y, 1);
   }
   const uint32_t usage = rhi::kBufferStorage | rhi::kBufferVertex;
-  drops_ = device.createBuffer({.size = drops.size() * sizeof(Drop), .usage = usage, .name = "rain.drops"},
-                               rhi::bytesOf(drops));
+  drops_ = {device, device.createBuffer({.size = drops.size() * sizeof(Drop), .usage = usage, .name = "rain.drops"},
+                                       rhi::bytesOf(drops))};
   const std::vector<Drop> bounces(std::max(s.bounceCapacity, 1u), Drop{glm::vec4(camera, dmin), glm::vec4(0)});
-  bounces_ = device.createBuffer({.size = bounces.size() * sizeof(Drop), .usage = usage, .name = "rain.bounces"},
-                                 rhi::bytesOf(bounces));
+  bounces_ = {device, device.createBuffer(
+                          {.size = bounces.size() * sizeof(Drop), .usage = usage, .name = "rain.bounces"},
+                          rhi::bytesOf(bounces))};
   const RainCounters zero{};
-  counters_ = device.createBuffer({.size = sizeof(RainCounters), .usage = rhi::kBufferStorage, .name = "rain.counters"},
-                                  rhi::bytesOf(zero));
+  counters_ = {device, device.createBuffer(
+                           {.size = sizeof(RainCounters), .usage = rhi::kBufferStorage, .name = "rain.counters"},
+                           rhi::bytesOf(zero))};
   if (count == 0) return;
 
   auto pipeline = [&](const char* file, const char* name) {
-    const auto& e = shaders::find(shaders::squall_pass_shaders(), file);
-    shaders_.push_back(device.createShader(e.spirv(), file));
-    return device.createPipeline(rhi::ComputePipelineDesc{.compute = shaders_.back(), .name = name});
+    shaders_.push_back(loadShader(device, shaders::squall_pass_shaders(), file));
+    return rhi::Owned<rhi::Pipeline>{
+        device, device.createPipeline(rhi::ComputePipelineDesc{.compute = shaders_.back(), .name = name})};
   };
-  spawn_ = pipeline("rain_spawn.comp", "rain_spawn");
-  update_ = pipeline("rain_update.comp", "rain_update");
-  collide_ = pipeline("rain_collide.comp", "rain_collide");
-  bounce_ = pipeline("rain_bounce.comp", "rain_bounce");
-  point_ = device.createSampler(
-      {.addressU = rhi::AddressMode::ClampToEdge, .addressV = rhi::AddressMode::ClampToEdge, .name = "rain point"});
-  openSky_ = device.createTexture({.format = rhi::Format::D32F,
-                                   .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
-                                   .name = "rain.open_sky"});
+  spawn_ = pipeline("rain/rain_spawn.comp", "rain_spawn");
+  update_ = pipeline("rain/rain_update.comp", "rain_update");
+  collide_ = pipeline("rain/rain_collide.comp", "rain_collide");
+  bounce_ = pipeline("rain/rain_bounce.comp", "rain_bounce");
+  point_ = {device, device.createSampler({.addressU = rhi::AddressMode::ClampToEdge,
+                                          .addressV = rhi::AddressMode::ClampToEdge,
+                                          .name = "rain point"})};
+  openSky_ = {device, device.createTexture({.format = rhi::Format::D32F,
+                                            .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
+                                            .name = "rain.open_sky"})};
   const float one = 1.0f;
   device.writeTexture(openSky_, rhi::bytesOf(one));
-}
-
-RainSimulation::~RainSimulation() {
-  for (rhi::Pipeline p : {spawn_, update_, collide_, bounce_})
-    if (p) device_.destroy(p);
-  for (rhi::Shader sh : shaders_) device_.destroy(sh);
-  if (point_) device_.destroy(point_);
-  if (openSky_) device_.destroy(openSky_);
-  for (rhi::Buffer b : {drops_, bounces_, counters_})
-    if (b) device_.destroy(b);
 }
 
 void RainSimulation::beginFrame(const glm::mat4& viewProj, const glm::vec3& camera, float nearPlane, float farPlane,
@@ -253,7 +246,7 @@ void RainSimulation::addSimulation(FrameGraph& graph, const RainGraph& rain, Gra
       p.cmd.setUniforms("RainUniforms", u);
       p.cmd.bindBuffer("DropBuffer", p.buffer(rain.drops));
       p.cmd.bindBuffer("RainCounters", p.buffer(rain.counters));
-      p.cmd.bindTexture("rainMap", rainMap ? p.texture(rainMap) : openSky_, point_);
+      p.cmd.bindTexture("rainMap", rainMap ? p.texture(rainMap) : openSky_.get(), point_);
       p.cmd.dispatch(groups);
       p.cmd.endPass();
     };

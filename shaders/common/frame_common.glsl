@@ -1,5 +1,5 @@
 // What every pass of the frame knows about the view, the sun and the sky (one uniform block,
-// filled by techniques/src/frame.cpp from the same struct layout: std140).
+// FrameUniforms in squall/techniques/technique.h, std140: filled by the frame and the modules).
 #ifndef SQUALL_FRAME_COMMON_GLSL
 #define SQUALL_FRAME_COMMON_GLSL
 

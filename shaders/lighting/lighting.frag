@@ -1,7 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Deferred lighting: the sun (GGX specular, Lambert diffuse) through the cascaded shadow map,
-// the sky as ambient, the sky itself where nothing was drawn. Runs at full or half resolution:
+// the sky as ambient (or the indirect diffuse of another module, when the frame has one, times
+// its ambient occlusion, when it has one), the sky itself where nothing was drawn. Runs at full or half resolution:
 // at half, pixel p reads G-buffer texel 2p — the texel the half-resolution depth also holds, so
 // the depth-aware upsample compares like with like.
 #include "frame_common.glsl"
@@ -10,9 +11,13 @@ layout(set = 1, binding = 0) uniform sampler2D gbufferAlbedo;
 layout(set = 1, binding = 1) uniform sampler2D gbufferNormal;
 layout(set = 1, binding = 2) uniform sampler2D gbufferDepth;
 layout(set = 1, binding = 3) uniform sampler2DArrayShadow shadowMap;
+// The products "ambient_occlusion" (r: the sky's visibility) and "indirect_diffuse" (rgb:
+// irradiance / pi), full resolution; read only when pc.inputs says the frame has them.
+layout(set = 1, binding = 4) uniform sampler2D ambientOcclusion;
+layout(set = 1, binding = 5) uniform sampler2D indirectDiffuse;
 
 layout(push_constant) uniform LightingConstants {
-  vec4 scale;  // x: full-resolution texels per output pixel (1 or 2)
+  vec4 inputs;  // x: full-resolution texels per output pixel (1 or 2); y: ambient occlusion (0/1); z: indirect diffuse (0/1)
 } pc;
 
 layout(location = 0) out vec4 outRadiance;
@@ -54,7 +59,7 @@ float sunVisibility(vec3 world, vec3 n, float viewDistance) {
 }
 
 void main() {
-  ivec2 texel = ivec2(gl_FragCoord.xy) * int(pc.scale.x);
+  ivec2 texel = ivec2(gl_FragCoord.xy) * int(pc.inputs.x);
   vec2 uv = (vec2(texel) + 0.5) * frame.outputSize.zw;
   float z = texelFetch(gbufferDepth, texel, 0).r;
   if (z >= 1.0) {
@@ -89,6 +94,8 @@ void main() {
   // specular from the sky in the mirror direction, weighted by Karis' analytic environment BRDF.
   float skyView = 0.5 + 0.5 * n.y;
   vec3 ambient = frame.skyAmbient.rgb * kPi * (skyView + 0.2 * (1.0 - skyView) * albedo);
+  if (pc.inputs.z > 0.5) ambient = textureLod(indirectDiffuse, uv, 0.0).rgb * kPi;
+  if (pc.inputs.y > 0.5) ambient *= textureLod(ambientOcclusion, uv, 0.0).r;
   radiance += (1.0 - metallic) * albedo / kPi * ambient;
   vec4 c0 = vec4(-1.0, -0.0275, -0.572, 0.022), c1 = vec4(1.0, 0.0425, 1.04, -0.04);
   vec4 r = roughness * c0 + c1;
