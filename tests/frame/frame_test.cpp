@@ -17,9 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <map>
 
 namespace squall::techniques {
 namespace {
@@ -79,12 +77,6 @@ Frame renderTown(rhi::Device& d, const std::string& tier, const Scene& scene = t
   return f;
 }
 
-float halfToFloat(uint16_t h) {
-  const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 31, mant = h & 1023;
-  float v = exp == 0 ? std::ldexp(float(mant), -24) : exp == 31 ? (mant ? NAN : INFINITY) : std::ldexp(float(mant | 1024), int(exp) - 25);
-  return sign ? -v : v;
-}
-
 std::filesystem::path outputDir() {
   const auto dir = conformance::defaultOutputDir() / "frame";
   std::filesystem::create_directories(dir);
@@ -104,14 +96,8 @@ class FrameTest : public ::testing::TestWithParam<Param> {};
 // the top rows are sky (blue over red, brighter than the street), the bottom rows are lit street,
 // every radiance is finite and non-negative, and the tier's passes are the ones scheduled.
 size_t nonFinite(const rhi::ImageData& hdr) {
-  size_t bad = 0;
-  for (size_t i = 0; i < hdr.bytes.size() / 2; ++i) {
-    uint16_t h;
-    std::memcpy(&h, hdr.bytes.data() + 2 * i, 2);
-    const float v = halfToFloat(h);
-    if (!std::isfinite(v) || v < 0) ++bad;
-  }
-  return bad;
+  const conformance::Image v = conformance::decodeImage(hdr);
+  return size_t(std::count_if(v.values.begin(), v.values.end(), [](double x) { return !std::isfinite(x) || x < 0; }));
 }
 
 TEST_P(FrameTest, DefaultSceneRenders) {
@@ -166,29 +152,29 @@ TEST_P(FrameTest, AgreesWithVulkan) {
   const Frame a = renderTown(*ref, GetParam().tier), b = renderTown(*other, GetParam().tier);
   expectNoMessages(*ref);
   expectNoMessages(*other);
-  ASSERT_EQ(a.ldr.bytes.size(), b.ldr.bytes.size());
-  size_t failing = 0;
-  int maxDiff = 0;
-  rhi::ImageData diff = a.ldr;
-  for (size_t p = 0; p < a.ldr.bytes.size() / 4; ++p) {
-    int m = 0;
-    for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int(uint8_t(a.ldr.bytes[4 * p + c])) - int(uint8_t(b.ldr.bytes[4 * p + c]))));
-    maxDiff = std::max(maxDiff, m);
-    if (m > kLevels) ++failing;
-    for (int c = 0; c < 3; ++c) diff.bytes[4 * p + c] = std::byte(std::min(255, m * 16));
-    diff.bytes[4 * p + 3] = std::byte(255);
-  }
-  const double fraction = double(failing) / double(a.ldr.bytes.size() / 4);
-  std::printf("[ frame    ] %s vs vulkan, %s: largest difference %d levels, %.4f%% of pixels beyond %d\n",
-              GetParam().backend.c_str(), GetParam().tier.c_str(), maxDiff, 100 * fraction, kLevels);
-  if (fraction > kBudget) {
-    const auto dir = outputDir();
-    const std::string stem = GetParam().backend + "-vs-vulkan-" + GetParam().tier;
-    writePng(dir / (stem + ".vulkan.png"), a.ldr);
-    writePng(dir / (stem + "." + GetParam().backend + ".png"), b.ldr);
-    writePng(dir / (stem + ".difference.png"), diff);
-  }
-  EXPECT_LE(fraction, kBudget) << failing << " pixels differ by more than " << kLevels << " levels";
+  // The conformance library's agreement: the output image of each (RGB, 8-bit levels of the
+  // sRGB code), kLevels per channel, a budget of kBudget of the pixels; on failure it writes
+  // both images and their difference.
+  const size_t pixels = size_t(a.ldr.width) * a.ldr.height;
+  auto result = [&](const rhi::ImageData& image) {
+    conformance::Result r;
+    r.outputs.push_back({.what = "output",
+                         .image = image,
+                         .exact = false,
+                         .tolerance = {.threshold = kLevels, .budget = size_t(kBudget * double(pixels))},
+                         .channels = 3});
+    return r;
+  };
+  const std::string stem = GetParam().backend + "-vs-vulkan-" + GetParam().tier;
+  const conformance::AgreementResult agreement = conformance::compareBackends(
+      result(a.ldr), result(b.ldr),
+      {.referenceBackend = "vulkan", .otherBackend = GetParam().backend, .caseName = stem, .outputDir = outputDir()});
+  ASSERT_EQ(agreement.outputs.size(), 1u) << agreement.message;
+  const conformance::OutputAgreement& o = agreement.outputs[0];
+  std::printf("[ frame    ] %s vs vulkan, %s: largest difference %g levels, %.4f%% of pixels beyond %d\n",
+              GetParam().backend.c_str(), GetParam().tier.c_str(), o.maxDifference,
+              100.0 * double(o.differing) / double(pixels), kLevels);
+  EXPECT_EQ(agreement.status, conformance::Status::Passed) << o.message;
 }
 
 // Hard cases of the view and the sun: looking straight down and straight up (the up vector of
@@ -248,22 +234,21 @@ TEST_P(FrameTest, HalfResolutionLightingErrorAgainstFull) {
   };
   const rhi::ImageData full = radiance("full"), half = radiance("half");
   expectNoMessages(*d);
+  const conformance::Image f = conformance::decodeImage(full), h = conformance::decodeImage(half);
   double sum = 0;
   size_t big = 0, n = 0;
-  for (size_t i = 0; i < full.bytes.size() / 8; ++i) {
-    double lf = 0, lh = 0;
-    for (int c = 0; c < 3; ++c) {
-      uint16_t a, b;
-      std::memcpy(&a, full.bytes.data() + 8 * i + 2 * c, 2);
-      std::memcpy(&b, half.bytes.data() + 8 * i + 2 * c, 2);
-      lf += halfToFloat(a);
-      lh += halfToFloat(b);
+  for (uint32_t y = 0; y < f.height; ++y)
+    for (uint32_t x = 0; x < f.width; ++x) {
+      double lf = 0, lh = 0;
+      for (uint32_t c = 0; c < 3; ++c) {
+        lf += f.at(x, y, c);
+        lh += h.at(x, y, c);
+      }
+      const double e = std::abs(lh - lf) / std::max(lf, 1e-3);
+      sum += e;
+      big += e > 0.5;
+      ++n;
     }
-    const double e = std::abs(lh - lf) / std::max(lf, 1e-3);
-    sum += e;
-    big += e > 0.5;
-    ++n;
-  }
   const double mean = sum / double(n), bigFraction = double(big) / double(n);
   std::printf("[ frame    ] %s: half-resolution lighting vs full: mean relative error %.4f, %.3f%% of pixels beyond 50%%\n",
               GetParam().backend.c_str(), mean, 100 * bigFraction);

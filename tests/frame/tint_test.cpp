@@ -17,7 +17,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 
 SQUALL_DECLARE_SHADER_LIBRARY(squall_tint_shaders)
@@ -82,17 +81,6 @@ std::vector<TechniqueEntry> withTint() {
   return list;
 }
 
-float halfToFloat(uint16_t h) {
-  const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 31, mant = h & 1023;
-  float v = exp == 0 ? std::ldexp(float(mant), -24) : exp == 31 ? (mant ? NAN : INFINITY) : std::ldexp(float(mant | 1024), int(exp) - 25);
-  return sign ? -v : v;
-}
-float channel(const rhi::ImageData& img, size_t pixel, int c) {
-  uint16_t h;
-  std::memcpy(&h, img.bytes.data() + 8 * pixel + 2 * c, 2);
-  return halfToFloat(h);
-}
-
 class TintTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override { device_ = createDevice({.backend = GetParam(), .validation = true}); }
@@ -126,17 +114,18 @@ TEST_P(TintTest, AModuleAddedByATestTintsTheRadiance) {
   // The same tier without the module (its key is simply not read).
   Renderer plain(*device_, scene, tier, kSize, {.keepRadiance = true});
   plain.render();
-  const rhi::ImageData a = plain.readRadiance(), b = tinted.readRadiance();
-  ASSERT_EQ(a.bytes.size(), b.bytes.size());
+  const conformance::Image a = conformance::decodeImage(plain.readRadiance());
+  const conformance::Image b = conformance::decodeImage(tinted.readRadiance());
+  ASSERT_EQ(a.values.size(), b.values.size());
   size_t bad = 0, lit = 0;
-  for (size_t p = 0; p < a.bytes.size() / 8; ++p) {
-    const float r = channel(a, p, 0), g = channel(a, p, 1);
+  for (size_t i = 0; i < a.values.size(); i += 4) {
+    const double r = a.values[i], g = a.values[i + 1], expected = g * (1 - s);
     lit += g > 0;
     // fp16 rounds to 11 significant bits (half an ulp is 2^-11 relative), and below 2^-14 it is
     // subnormal (or flushed to zero): an absolute 2^-14 covers those.
-    bad += channel(b, p, 0) != r || std::abs(channel(b, p, 1) - g * (1 - s)) > g * (1 - s) * 0x1p-10f + 0x1p-14f;
+    bad += b.values[i] != r || std::abs(b.values[i + 1] - expected) > expected * 0x1p-10 + 0x1p-14;
   }
-  EXPECT_GT(lit, a.bytes.size() / 16) << "the untinted frame should be lit";
+  EXPECT_GT(lit, a.values.size() / 16) << "the untinted frame should be lit";
   EXPECT_EQ(bad, 0u) << "pixels whose radiance is not the untinted one times (1, 1 - s, 1 - s)";
   EXPECT_NE(plain.readOutput().bytes, tinted.readOutput().bytes) << "the tint should reach the output";
 }

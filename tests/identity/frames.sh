@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Bit-identity of the frame across a refactor: renders a fixed set of frames with one build, and
-# compares two such sets byte for byte.
+# compares two such sets byte for byte (the PNGs), pixel for pixel with no tolerance (the EXRs,
+# whose header holds the time they were written).
 #
 #   tests/identity/frames.sh render BUILD_DIR OUT_DIR   # e.g. the commit before, then after
 #   tests/identity/frames.sh compare BASE_DIR NEW_DIR   # exit 1 if any image differs
@@ -47,6 +48,9 @@ compare() {
     if [[ ! -f $new/${f##*/} ]]; then
       echo "missing in $new: ${f##*/}"; bad=$((bad + 1))
     elif ! cmp -s "$f" "$new/${f##*/}"; then
+      # An EXR carries the time it was written (OpenImageIO's DateTime): compare its pixels, any
+      # difference at all fails.
+      if [[ $f == *.exr ]] && idiff -fail 0 -failpercent 0 -warn 0 "$f" "$new/${f##*/}" >/dev/null; then continue; fi
       echo "differs: ${f##*/}"; bad=$((bad + 1))
     fi
   done

@@ -24,8 +24,6 @@ std::string fmtTexel(rhi::Format f, const std::array<double, 4>& v, uint32_t n);
 const char* unitName(Unit u, rhi::Format f);
 // The error of one channel in a unit (NaN against a number: infinite; NaN against NaN: 0).
 double channelError(Unit u, rhi::Format f, uint32_t c, double got, double expected);
-// The decoded values of every texel of an image.
-Image decodeImage(const rhi::ImageData& img);
 
 // Writes <dir>/<what>.<kind>.<ext> for each (kind, image) in the display values of format, then
 // <what>.difference.<ext>: diff scaled so that maxError is white (PNG for 8-bit unorm/sRGB

@@ -65,6 +65,9 @@ struct Image {
   }
   void set(uint32_t x, uint32_t y, std::array<double, 4> v);
 };
+// A device image's values as a shader would read them back: every texel decoded (RGBA16F to
+// floats, sRGB to linear, ...).
+Image decodeImage(const rhi::ImageData& image);
 
 enum class Unit {
   Native,   // by the result's format: 8-bit levels of the stored code for 8-bit normalised
