@@ -11,8 +11,7 @@ find_package(OpenEXR CONFIG REQUIRED)  # the self-tests read back the EXR files 
 find_package(GTest REQUIRED)
 include(GoogleTest)
 add_executable(squall_conformance_tests conformance_test.cpp selftest.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
-# The self-tests check the library's encodings and image files through its internal headers.
-target_include_directories(squall_conformance_tests PRIVATE ${PROJECT_SOURCE_DIR}/backends/conformance/src)
+# The self-tests check the library's encodings and image files through its public headers.
 target_link_libraries(squall_conformance_tests PRIVATE squall::conformance squall::backends OpenEXR::OpenEXR GTest::gtest)
 
 # SQUALL_CONFORMANCE_BACKENDS (top-level CMakeLists.txt) lists the backends built in.

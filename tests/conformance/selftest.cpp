@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <squall/conformance.h>
+#include <squall/conformance/texels.h>
 
 #include <bit>
 #include <cmath>
@@ -24,8 +25,7 @@
 #include <stb/stb_image.h>
 #pragma GCC diagnostic pop
 
-#include "helpers.h"
-#include "texels.h"
+#include <squall/conformance/texels.h>
 
 namespace squall::conformance {
 namespace {

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "texels.h"
+#include <squall/conformance/texels.h>
 
 SQUALL_DECLARE_SHADER_LIBRARY(squall_conformance_shaders)
 

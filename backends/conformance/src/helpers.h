@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "texels.h"
+#include <squall/conformance/texels.h>
 
 namespace squall::conformance {
 
@@ -68,10 +68,6 @@ Image makeExpected(uint32_t width, uint32_t height, uint32_t channels, F&& fn) {
     for (uint32_t x = 0; x < width; ++x) img.set(x, y, fn(x, y));
   return img;
 }
-
-// Bilinear filtering of a texel grid (clamp-to-edge addressing) at texture coordinate u, v in
-// texels (texel centres at i + 0.5), the way Vulkan/GL define LINEAR filtering.
-std::array<double, 4> bilinearClamp(const Image& texels, double u, double v);
 
 // The words of a buffer read back.
 std::vector<uint32_t> readWords(Context& ctx, rhi::Buffer buffer);

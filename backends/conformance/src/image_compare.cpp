@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "image_io.h"
-#include "texels.h"
+#include <squall/conformance/texels.h>
 
 namespace squall::conformance {
 

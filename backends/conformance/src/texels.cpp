@@ -1,4 +1,4 @@
-#include "texels.h"
+#include <squall/conformance/texels.h>
 
 #include <algorithm>
 #include <bit>

@@ -68,6 +68,9 @@ struct Image {
 // A device image's values as a shader would read them back: every texel decoded (RGBA16F to
 // floats, sRGB to linear, ...).
 Image decodeImage(const rhi::ImageData& image);
+// Bilinear filtering of a texel grid (clamp-to-edge addressing) at texture coordinate u, v in
+// texels (texel centres at i + 0.5), the way Vulkan/GL define LINEAR filtering.
+std::array<double, 4> bilinearClamp(const Image& texels, double u, double v);
 
 enum class Unit {
   Native,   // by the result's format: 8-bit levels of the stored code for 8-bit normalised

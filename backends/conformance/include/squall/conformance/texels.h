@@ -1,6 +1,6 @@
 // Host-side encodings of squall's formats, from their definitions (IEEE 754 binary16, the
 // unsigned 11/10-bit floats of R11G11B10F, the sRGB transfer function, unorm/snorm scaling):
-// the "maths of the case" against which backends are compared.
+// the "maths of the case" against which backends are compared, for the cases and for any test.
 #pragma once
 
 #include <squall/rhi/types.h>
