@@ -27,7 +27,14 @@ target_compile_options(squall_cpu_runtime PRIVATE ${SQUALL_CPU_OPT})
 add_library(squall_backend_cpu STATIC
   src/cpu_driver.cpp
   src/cpu_encoder.cpp
-  src/cpu_raster.cpp)
+  src/raster/pipeline.cpp
+  src/raster/draw.cpp
+  src/raster/vertex_shading.cpp
+  src/raster/geometry_shading.cpp
+  src/raster/assembly.cpp
+  src/raster/binning.cpp
+  src/raster/rasterization.cpp
+  src/raster/per_sample.cpp)
 add_library(squall::backend_cpu ALIAS squall_backend_cpu)
 target_include_directories(squall_backend_cpu PUBLIC include PRIVATE src)
 target_link_libraries(squall_backend_cpu PUBLIC squall::rhi PRIVATE squall::cpu_runtime)

@@ -241,6 +241,7 @@ class CpuDriver final : public be::Driver {
     p->fs = static_cast<CpuShader*>(fs);
     p->gs = static_cast<CpuShader*>(gs);
     p->desc = desc;
+    p->raster = raster::resolvePipeline(desc, *p->vs, p->gs, p->fs);
     p->name = desc.name;
     return p;
   }

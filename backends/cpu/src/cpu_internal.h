@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include "raster/pipeline.h"
+
 namespace squall::backends::cpu {
 
 namespace rhi = squall::rhi;
@@ -63,6 +65,7 @@ struct CpuPipeline final : be::PipelineObject {
   const CpuShader* fs = nullptr;
   const CpuShader* gs = nullptr;
   rhi::GraphicsPipelineDesc desc;
+  raster::ResolvedPipeline raster;  // graphics: what draws need, resolved at creation
   std::string name;
 };
 
@@ -163,7 +166,7 @@ class CpuEncoder final : public be::Encoder {
 
  private:
   void runDispatch(const CpuPipeline& p, const std::shared_ptr<Bindings>& b, glm::uvec3 groups);
-  void runDraw(const DrawState& s, const DrawCall& call);  // cpu_raster.cpp
+  void runDraw(const DrawState& s, const DrawCall& call);  // raster/draw.cpp
   void recordDraw(const DrawCall& call);
   std::shared_ptr<DrawState> drawState();
   Device& device_;
