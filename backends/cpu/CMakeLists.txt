@@ -44,7 +44,8 @@ target_compile_options(squall_backend_cpu PRIVATE ${SQUALL_CPU_OPT})
 if(SQUALL_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  add_executable(squall_cpu_tests test/cpu_backend_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
+  add_executable(squall_cpu_tests test/cpu_backend_test.cpp test/images_header_test.cpp
+                 ${SQUALL_TEST_SANITIZER_SOURCES})
   target_link_libraries(squall_cpu_tests PRIVATE squall::backends squall::cpu_runtime squall::conformance
                         squall_conformance_shaders GTest::gtest_main)
   # Labels as a directory property: gtest_discover_tests' PROPERTIES loses list values.

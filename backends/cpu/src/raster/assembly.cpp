@@ -1,4 +1,4 @@
-// Stage 2, primitive assembly and clipping. Takes shaded vertices (or a geometry shader's
+// The primitive-assembly and clipping stage. Takes shaded vertices (or a geometry shader's
 // triangles) and gives set-up triangles: assembled by topology, clipped in clip space against
 // the near and far planes and a guard band, culled by facing, and bounded in pixels. Chunks of
 // consecutive primitives are assembled in parallel and queued in primitive order.
@@ -137,7 +137,7 @@ void assembleTriangle(const Draw& d, VertexRef a, VertexRef b, VertexRef c, Asse
     out.tris.push_back({{poly[0], poly[i], poly[i + 1]}, a, front, bx0, by0, bx1, by1});
 }
 
-void assembleInChunks(const Draw& d, uint32_t items, const AssembleRange& range, Binner& binner) {
+void assembleInChunks(const Draw& d, Binner& binner, uint32_t items, const AssembleRange& range) {
   if (items < kParallelPrimitives) {
     auto chunk = std::make_unique<Assembly>();
     range(0, items, *chunk);
@@ -159,17 +159,13 @@ void assembleInChunks(const Draw& d, uint32_t items, const AssembleRange& range,
 
 void assembleTriangles(const Draw& d, const VertexShading& vertices, const VertexArray& shaded, Binner& binner) {
   const rhi::Topology topology = d.pipeline.desc.topology;
-  assembleInChunks(
-      d, d.primitives,
-      [&](uint32_t first, uint32_t count, Assembly& out) {
-        for (uint32_t i = first; i < first + count; ++i) {
-          uint32_t pos[3] = {0, 0, 0};
-          primitivePositions(topology, i, pos);
-          assembleTriangle(d, vertices.at(shaded, pos[0]), vertices.at(shaded, pos[1]), vertices.at(shaded, pos[2]),
-                           out);
-        }
-      },
-      binner);
+  assembleInChunks(d, binner, d.primitives, [&](uint32_t first, uint32_t count, Assembly& out) {
+    for (uint32_t i = first; i < first + count; ++i) {
+      uint32_t pos[3] = {0, 0, 0};
+      primitivePositions(topology, i, pos);
+      assembleTriangle(d, vertices.at(shaded, pos[0]), vertices.at(shaded, pos[1]), vertices.at(shaded, pos[2]), out);
+    }
+  });
 }
 
 }  // namespace squall::backends::cpu::raster

@@ -1,4 +1,4 @@
-// Stage 3, binning. Takes set-up triangles in primitive order and gives them to the tiles they
+// The binning stage. Takes set-up triangles in primitive order and gives them to the tiles they
 // touch: triangles are queued in batches; a full batch (or the draw's end) is binned, each
 // tile getting the batch's triangles that touch it, in order, and the tiles are rasterized in
 // parallel. A pixel belongs to one tile, so its result does not depend on the thread count.

@@ -1,8 +1,9 @@
-// Stage 1b, geometry shading (pipelines with a geometry shader). Takes an instance's shaded
+// The geometry-shading stage (pipelines with a geometry shader). Takes an instance's shaded
 // vertices and gives set-up triangles: the input primitives run through the geometry shader in
 // waves; a wave's invocations are spread over the workers in chunks, each chunk collecting its
 // primitives' output strips as triangles, which it then assembles (raster/assembly.cpp). A
 // wave's output is held until the batch that holds its triangles is rasterized.
+#include <algorithm>
 #include <cstring>
 
 #include "raster/raster.h"
@@ -73,23 +74,22 @@ void shadeGeometry(const Draw& d, const VertexShading& vertices, const VertexArr
   const rhi::Topology topology = d.pipeline.desc.topology;
   const uint32_t primitives = d.primitives;
   for (uint32_t wave = 0; wave < primitives; wave += kGeometryWave) {
-    assembleInChunks(
-        d, std::min(kGeometryWave, primitives - wave),
-        [&](uint32_t first, uint32_t count, Assembly& out) {
-          InvocationStorage gsInv(*d.gs);
-          squall::cpu::ExecutionScope scope(*d.gs, d.bindings, d.diagnostics);
-          out.generated = VertexArray(0, d.resolved.varyings);
-          for (uint32_t i = wave + first; i < wave + first + count; ++i) {
-            uint32_t pos[3] = {0, 0, 0};
-            VertexRef in[3];
-            const uint32_t k = primitivePositions(topology, i, pos);
-            for (uint32_t j = 0; j < k; ++j) in[j] = vertices.at(shaded, pos[j]);
-            runGeometry(d, gsInv, in, k, i, out.generated);
-          }
-          VertexArray& g = out.generated;
-          for (size_t j = 0; j + 2 < g.size(); j += 3) assembleTriangle(d, g[j], g[j + 1], g[j + 2], out);
-        },
-        binner);
+    const uint32_t count = std::min(kGeometryWave, primitives - wave);
+    assembleInChunks(d, binner, count, [&](uint32_t first, uint32_t n, Assembly& out) {
+      InvocationStorage gsInv(*d.gs);
+      squall::cpu::ExecutionScope scope(*d.gs, d.bindings, d.diagnostics);
+      out.generated = VertexArray(0, d.resolved.varyings);
+      for (uint32_t i = wave + first; i < wave + first + n; ++i) {
+        uint32_t pos[3] = {0, 0, 0};
+        VertexRef in[3];
+        const uint32_t k = primitivePositions(topology, i, pos);
+        for (uint32_t j = 0; j < k; ++j) in[j] = vertices.at(shaded, pos[j]);
+        runGeometry(d, gsInv, in, k, i, out.generated);
+      }
+      // The chunk's triangles, then, in the order the shader emitted them.
+      const VertexArray& g = out.generated;
+      for (size_t j = 0; j + 2 < g.size(); j += 3) assembleTriangle(d, g[j], g[j + 1], g[j + 2], out);
+    });
   }
 }
 

@@ -1,8 +1,8 @@
-// Stage 5, per-sample operations. Takes a covered sample that survived its fragment shader (its
-// position, its depth, the shader's outputs) and gives the framebuffer's new values: the depth
-// test and write (Vulkan spec, "Depth Test"), then per colour target the conversion to the
-// target's range, blending and the colour write mask (Vulkan spec, "The Framebuffer"). What
-// each target does was resolved with the pipeline; a draw only binds the textures.
+// The per-sample operations stage. Takes a covered sample that survived its fragment shader
+// (its position, its depth, the shader's outputs) and gives the framebuffer's new values: the
+// depth test and write (Vulkan spec, "Depth Test"), then per colour target the conversion to
+// the target's range, blending and the colour write mask (Vulkan spec, "The Framebuffer").
+// What each target does was resolved with the pipeline; a draw only binds the textures.
 #include <algorithm>
 #include <cstring>
 

@@ -18,7 +18,7 @@ struct CpuShader;
 
 namespace raster {
 
-// Locations a vertex carries between stages (the rhi's limit on interface locations).
+// The most locations a vertex carries between stages (higher ones are not passed on).
 constexpr uint32_t kMaxVaryings = 16;
 
 // Where a translated shader keeps one location of its inputs or outputs: a byte offset into

@@ -135,10 +135,10 @@ uint32_t primitiveCount(rhi::Topology topology, uint32_t positions);
 uint32_t primitivePositions(rhi::Topology topology, uint32_t i, uint32_t pos[3]);
 // Clips, culls and sets up a triangle in clip space (a provoking), adding it to the chunk.
 void assembleTriangle(const Draw& d, VertexRef a, VertexRef b, VertexRef c, Assembly& out);
-// Runs range(first, count, chunk) over [0, items) in chunks on the workers, then queues the
-// chunks in order.
+// Runs range(first, count, chunk) over [0, items) in chunks on the workers (inline when there
+// are few), then queues the chunks to the binner in order.
 using AssembleRange = std::function<void(uint32_t first, uint32_t count, Assembly& out)>;
-void assembleInChunks(const Draw& d, uint32_t items, const AssembleRange& range, Binner& binner);
+void assembleInChunks(const Draw& d, Binner& binner, uint32_t items, const AssembleRange& range);
 // The triangles of an instance drawn without a geometry shader.
 void assembleTriangles(const Draw& d, const VertexShading& vertices, const VertexArray& shaded, Binner& binner);
 

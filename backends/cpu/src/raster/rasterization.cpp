@@ -1,9 +1,9 @@
-// Stage 4, triangle rasterization and quad shading. Takes a set-up triangle and a tile and
-// gives the tile's covered samples, shaded: the triangle is snapped to fixed point (8 sub-pixel
-// bits), its pixels' centres are tested against its edge functions with the top-left rule,
-// fragments are shaded in 2x2 quads (in lockstep when the shader takes derivatives, helper
-// lanes where a quad's pixel is not covered), with perspective-correct or flat inputs, and
-// each surviving sample goes to the per-sample operations (raster/per_sample.cpp).
+// The rasterization stage: triangles, and their fragments shaded in quads. Takes a set-up
+// triangle and a tile and gives the tile's covered samples, shaded: the triangle is snapped to
+// fixed point (8 sub-pixel bits), pixel centres are tested against its edge functions with the
+// top-left rule, fragments are shaded in 2x2 quads (in lockstep when the shader takes
+// derivatives, with helper lanes where a quad's pixel is not covered), with perspective-correct
+// or flat inputs, and each surviving sample goes to the per-sample operations (per_sample.cpp).
 #include <algorithm>
 #include <cmath>
 #include <cstring>

@@ -1,4 +1,4 @@
-// Stage 1, vertex shading. Takes a draw (its indices, vertex buffers and instances) and gives,
+// The vertex-shading stage. Takes a draw (its indices, vertex buffers and instances) and gives,
 // per instance, the shaded vertices (clip position and varyings, raster/raster.h's layout) and
 // for each draw position the vertex it uses. Each distinct vertex of an indexed draw is shaded
 // once (the post-transform cache); vertices are shaded in parallel, each on its own.

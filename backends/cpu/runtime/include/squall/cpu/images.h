@@ -1,7 +1,14 @@
-// squall CPU backend — storage images and sampled textures as translated shaders use them
-// (included by shader.h). Names are GLSL's: image2D, uimage2D, sampler2D, sampler2DShadow, ...
+// squall CPU backend — storage images and sampled textures as translated shaders use them.
+// Names are GLSL's: image2D, uimage2D, sampler2D, sampler2DShadow, ...
+//
+// Part of the runtime of shader.h, which includes this header at its end; included first, this
+// header includes shader.h, whose closing include of it is then skipped.
 #pragma once
 
+#include <squall/cpu/shader.h>
+
+#include <cstddef>
+#include <cstdint>
 #include <type_traits>
 
 namespace squall::cpu {
@@ -10,10 +17,6 @@ namespace detail {
 // Sampling (sampling.cpp). coord: normalized (x, y, layer or z); cube: a direction.
 glm::vec4 sampleFloat(const TextureBinding& b, glm::vec3 coord, float lod, bool cube);
 float sampleCompare(const TextureBinding& b, glm::vec3 coord, float ref, float lod, bool cube);
-// The four values of `bytes` bytes at `mine` of the invocations of this invocation's 2x2 quad
-// (lanes: 0 top-left, 1 top-right, 2 bottom-left, 3 bottom-right), in lockstep; `lane` gets
-// this invocation's lane. Only in fragment shaders.
-void quadExchange(const void* mine, void* all, size_t bytes, uint32_t& lane);
 // The image texel at c of a storage binding, or nullptr (reported) outside it.
 std::byte* imageTexel(const TextureBinding& b, glm::ivec3 c, const char* op);
 }  // namespace detail

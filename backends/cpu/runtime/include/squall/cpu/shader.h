@@ -9,7 +9,7 @@
 // the backend finds native code for a SPIR-V module handed to Device::createShader.
 //
 // GLSL's built-in functions are GLM's (vectors, matrices, maths, packing), plus what GLM lacks:
-// textures and images (sampling.h), atomics, barriers, derivatives.
+// textures and images (images.h, included at the end), atomics, barriers, derivatives.
 #pragma once
 
 #ifndef GLM_FORCE_SWIZZLE
@@ -41,7 +41,7 @@ vec<L, bool, Q> operator!(const vec<L, bool, Q>& v) {
 namespace squall::cpu {
 
 // ---------------------------------------------------------------------------------------------
-// Diagnostics (runtime.cpp). Every access through a runtime array, a strided array or an image
+// Diagnostics (execution.cpp). Every access through a runtime array, a strided array or an image
 // is checked: out of bounds, a read returns zero and a write is discarded (robust access), and
 // on a device with validation on the first such access of a submission is reported, naming the
 // shader, the invocation and the resource.
@@ -54,6 +54,10 @@ void emitVertex();
 void endPrimitive();
 // Zeroed scratch storage that absorbs an out-of-bounds access.
 void* scratch(size_t bytes);
+// The four values of `bytes` bytes at `mine` of the invocations of this invocation's 2x2 quad
+// (lanes: 0 top-left, 1 top-right, 2 bottom-left, 3 bottom-right), in lockstep; `lane` gets
+// this invocation's lane. Only in fragment shaders (execution.cpp).
+void quadExchange(const void* mine, void* all, size_t bytes, uint32_t& lane);
 
 template <class T>
 T& absorb() {
@@ -411,11 +415,7 @@ T atomicCompSwap(T& mem, T compare, T v) {
 }
 
 }  // namespace glsl
-}  // namespace squall::cpu
 
-#include <squall/cpu/images.h>
-
-namespace squall::cpu {
 template <class T>
 T FragmentInvocation::dFdx(const T& v) {
   T all[4];
@@ -430,4 +430,9 @@ T FragmentInvocation::dFdy(const T& v) {
   detail::quadExchange(&v, all, sizeof(T), lane);
   return all[2u | (lane & 1u)] - all[lane & 1u];
 }
+
 }  // namespace squall::cpu
+
+// Last: images.h builds on everything above (and includes this header itself, so that it can
+// also be included alone).
+#include <squall/cpu/images.h>
