@@ -27,7 +27,14 @@ target_compile_options(squall_cpu_runtime PRIVATE ${SQUALL_CPU_OPT})
 add_library(squall_backend_cpu STATIC
   src/cpu_driver.cpp
   src/cpu_encoder.cpp
-  src/cpu_raster.cpp)
+  src/raster/pipeline.cpp
+  src/raster/draw.cpp
+  src/raster/vertex_shading.cpp
+  src/raster/geometry_shading.cpp
+  src/raster/assembly.cpp
+  src/raster/binning.cpp
+  src/raster/rasterization.cpp
+  src/raster/per_sample.cpp)
 add_library(squall::backend_cpu ALIAS squall_backend_cpu)
 target_include_directories(squall_backend_cpu PUBLIC include PRIVATE src)
 target_link_libraries(squall_backend_cpu PUBLIC squall::rhi PRIVATE squall::cpu_runtime)
@@ -37,7 +44,8 @@ target_compile_options(squall_backend_cpu PRIVATE ${SQUALL_CPU_OPT})
 if(SQUALL_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  add_executable(squall_cpu_tests test/cpu_backend_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
+  add_executable(squall_cpu_tests test/cpu_backend_test.cpp test/images_header_test.cpp
+                 ${SQUALL_TEST_SANITIZER_SOURCES})
   target_link_libraries(squall_cpu_tests PRIVATE squall::backends squall::cpu_runtime squall::conformance
                         squall_conformance_shaders GTest::gtest_main)
   # Labels as a directory property: gtest_discover_tests' PROPERTIES loses list values.
