@@ -2,7 +2,8 @@
 add_library(squall_backends STATIC registry.cpp)
 add_library(squall::backends ALIAS squall_backends)
 target_include_directories(squall_backends PUBLIC include)
-target_link_libraries(squall_backends PUBLIC squall::rhi)
+# Its users get the rhi only: the backend interface (registry.cpp's) stays private.
+target_link_libraries(squall_backends PUBLIC squall::rhi PRIVATE squall::rhi_backend)
 
 if(SQUALL_VULKAN)
   add_subdirectory(vulkan)

@@ -30,7 +30,7 @@ add_library(squall_backend_cpu STATIC
   src/cpu_raster.cpp)
 add_library(squall::backend_cpu ALIAS squall_backend_cpu)
 target_include_directories(squall_backend_cpu PUBLIC include PRIVATE src)
-target_link_libraries(squall_backend_cpu PUBLIC squall::rhi PRIVATE squall::cpu_runtime)
+target_link_libraries(squall_backend_cpu PUBLIC squall::rhi_backend PRIVATE squall::cpu_runtime)
 target_compile_options(squall_backend_cpu PRIVATE ${SQUALL_CPU_OPT})
 
 # The backend's own tests: determinism over thread counts, its checks, the translator's output.

@@ -12,4 +12,4 @@ add_library(squall_backend_vulkan STATIC
 add_library(squall::backend_vulkan ALIAS squall_backend_vulkan)
 target_include_directories(squall_backend_vulkan PUBLIC include PRIVATE src)
 # Public: vulkan_native.h (benchmarks only) exposes Vulkan handles.
-target_link_libraries(squall_backend_vulkan PUBLIC squall::rhi Vulkan::Vulkan)
+target_link_libraries(squall_backend_vulkan PUBLIC squall::rhi_backend Vulkan::Vulkan)

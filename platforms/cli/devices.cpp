@@ -4,6 +4,7 @@
 #include <squall/backends.h>
 
 #include <cstdio>
+#include <iterator>
 #include <iostream>
 #include <string>
 
@@ -29,15 +30,23 @@ void print(const rhi::Device& d) {
   const auto& i = d.info();
   const auto& c = d.caps();
   const auto& l = c.limits;
-  auto yes = [](bool b) { return b ? "yes" : "no"; };
   std::printf("  device:      %s\n  driver:      %s\n  api:         %s\n", i.deviceName.c_str(), i.driver.c_str(),
               i.api.c_str());
-  std::printf("  features:    compute %s, geometry shaders %s, indirect draws %s (multi %s, first instance %s),\n"
-              "               storage buffers %s, vertex stores %s, fragment stores %s, timestamps %s,\n"
-              "               texture layer ranges %s, lines and points %s\n",
-              yes(c.compute), yes(c.geometryShader), yes(c.drawIndirect), yes(c.multiDrawIndirect),
-              yes(c.drawIndirectFirstInstance), yes(c.storageBuffers), yes(c.vertexStores), yes(c.fragmentStores),
-              yes(c.timestamps), yes(c.textureLayerRanges), yes(c.linesAndPoints));
+  // Every capability of the rhi's list, wrapped under the label.
+  std::string line = "  features:    ";
+  for (size_t k = 0; k < std::size(rhi::kCapabilityFields); ++k) {
+    const auto& f = rhi::kCapabilityFields[k];
+    const std::string item = std::string(f.label) + (c.*f.field ? " yes" : " no") +
+                             (k + 1 < std::size(rhi::kCapabilityFields) ? "," : "");
+    if (line.size() + item.size() > 100) {
+      std::printf("%s\n", line.c_str());
+      line = "               ";
+    } else if (line.back() != ' ') {
+      line += ' ';
+    }
+    line += item;
+  }
+  std::printf("%s\n", line.c_str());
   std::printf("  limits:      texture 2D %u, 3D %u, cube %u, layers %u; colour targets %u; vertex attributes %u\n"
               "               buffer %llu B, uniform range %u B, storage range %llu B, push constants %u B\n"
               "               workgroup %ux%ux%u (%u invocations), shared memory %u B, GS output vertices %u\n",

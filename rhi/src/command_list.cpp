@@ -12,8 +12,6 @@ using namespace backend;
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
-uint32_t mipExtent(uint32_t base, uint32_t mip) { return std::max(1u, base >> mip); }
-
 uint32_t layerCountOf(const TextureDesc& d) {
   return d.type == TextureType::Tex3D ? d.depth : d.type == TextureType::Cube ? 6 : d.layers;
 }
@@ -348,7 +346,8 @@ struct Recorder {
     checkRange(b, offset, uint64_t(stride) * (drawCount ? drawCount - 1 : 0) + argsSize,
                indexed ? "indexed indirect draw" : "indirect draw");
     access(ref(args), kStageDrawIndirect, kAccessIndirectRead);
-    s.commands.push_back(cmd::DrawIndirect{args, offset, drawCount, stride, indexed});
+    if (indexed) s.commands.push_back(cmd::DrawIndexedIndirect{args, offset, drawCount, stride});
+    else s.commands.push_back(cmd::DrawIndirect{args, offset, drawCount, stride});
   }
 };
 
@@ -442,8 +441,6 @@ void CommandList::beginRenderPass(const RenderPassDesc& desc) {
     stream_->passNames.push_back(stream_->currentPass);
     stream_->passColorFormats = std::move(formats);
     stream_->passDepthFormat = depthFormat;
-    stream_->passWidth = w;
-    stream_->passHeight = h;
   } catch (...) {
     // Nothing half-recorded: drop the pass and its accesses.
     stream_->accesses.resize(std::get<cmd::BeginRenderPass>(stream_->commands[stream_->renderPassCommand]).firstAccess);
@@ -793,7 +790,8 @@ void recordBufferTextureCopy(Recorder& rec, Buffer buffer, Texture texture, cons
   rec.access(rec.ref(texture), kStageTransfer, toTexture ? kAccessTransferWrite : kAccessTransferRead,
              {r.mip, 1, r.layer, r.layerCount});
   rec.endCommandAccesses(at);
-  rec.s.commands.push_back(cmd::CopyBufferTexture{buffer, texture, r, toTexture});
+  if (toTexture) rec.s.commands.push_back(cmd::CopyBufferToTexture{buffer, texture, r});
+  else rec.s.commands.push_back(cmd::CopyTextureToBuffer{texture, buffer, r});
 }
 
 }  // namespace

@@ -449,7 +449,7 @@ std::vector<std::byte> Device::readBuffer(Buffer h, uint64_t offset, uint64_t si
 void Device::writeTexture(Texture h, std::span<const std::byte> data, const BufferTextureCopy& regionIn) {
   auto& t = impl_->textures.get(h);
   const TextureDesc d = t.value.desc;
-  const uint32_t mw = std::max(1u, d.width >> regionIn.mip), mh = std::max(1u, d.height >> regionIn.mip);
+  const uint32_t mw = mipExtent(d.width, regionIn.mip), mh = mipExtent(d.height, regionIn.mip);
   BufferTextureCopy region = regionIn;
   if (region.width == 0) region.width = mw > region.x ? mw - region.x : 0;
   if (region.height == 0) region.height = mh > region.y ? mh - region.y : 0;
@@ -482,8 +482,8 @@ ImageData Device::readTexture(Texture h, uint32_t mip, uint32_t layer) {
                                  std::to_string(d.mips));
   ImageData img;
   img.format = d.format;
-  img.width = std::max(1u, d.width >> mip);
-  img.height = std::max(1u, d.height >> mip);
+  img.width = mipExtent(d.width, mip);
+  img.height = mipExtent(d.height, mip);
   const uint64_t size = uint64_t(img.width) * img.height * formatInfo(d.format).bytesPerTexel;
   Buffer staging = createBuffer({.size = size, .usage = 0, .memory = Memory::Readback, .name = name + " (readback)"});
   try {
@@ -553,6 +553,22 @@ struct Walker {
   BufferObject* buf(Buffer h) { return h ? dev.buffers.get(h).value.object.get() : transient; }
   TextureObject* tex(Texture h) { return dev.textures.get(h).value.object.get(); }
 
+  // A recorded command's fields as its Encoder method takes them (backend::Arg).
+  BufferObject* resolve(Buffer h) { return buf(h); }
+  TextureObject* resolve(Texture h) { return tex(h); }
+  PipelineObject* resolve(Pipeline h) { return dev.pipelines.get(h).value.object.get(); }
+  template <class T>
+  const T& resolve(const T& value) {
+    return value;
+  }
+
+  // The commands handed over as recorded.
+#define SQUALL_COMMAND(Name, method, ...) \
+  void operator()(const cmd::Name& c) { enc.method(SQUALL_COMMAND_ARGS(__VA_ARGS__)); }
+#include <squall/rhi/commands.inc>
+
+  // The rhi's own (SQUALL_RECORDED in commands.inc).
+  void operator()(const cmd::Barrier& c) { barrierFor(c.firstAccess, c.accessCount); }
   void operator()(const cmd::BeginRenderPass& c) {
     barrierFor(c.firstAccess, c.accessCount);
     ResolvedRenderPass rp;
@@ -576,12 +592,6 @@ struct Walker {
   }
   void operator()(const cmd::BeginPass& c) { enc.beginTimedPass(c.name, 2 * c.timestamp); }
   void operator()(const cmd::EndPass& c) { enc.endTimedPass(2 * c.timestamp + 1); }
-  void operator()(const cmd::Barrier& c) { barrierFor(c.firstAccess, c.accessCount); }
-  void operator()(const cmd::SetPipeline& c) { enc.setPipeline(dev.pipelines.get(c.pipeline).value.object.get()); }
-  void operator()(const cmd::SetViewport& c) { enc.setViewport(c.viewport); }
-  void operator()(const cmd::SetScissor& c) { enc.setScissor(c.rect); }
-  void operator()(const cmd::SetVertexBuffer& c) { enc.setVertexBuffer(c.slot, buf(c.buffer), c.offset); }
-  void operator()(const cmd::SetIndexBuffer& c) { enc.setIndexBuffer(buf(c.buffer), c.type, c.offset); }
   void operator()(const cmd::SetBindings& c) {
     scratch.clear();
     for (uint32_t i = c.first; i < c.first + c.count; ++i) {
@@ -606,24 +616,6 @@ struct Walker {
   void operator()(const cmd::PushConstants& c) {
     enc.pushConstants(c.offset, std::span(s.data).subspan(c.dataOffset, c.size));
   }
-  void operator()(const cmd::Draw& c) { enc.draw(c.vertexCount, c.instanceCount, c.firstVertex, c.firstInstance); }
-  void operator()(const cmd::DrawIndexed& c) {
-    enc.drawIndexed(c.indexCount, c.instanceCount, c.firstIndex, c.vertexOffset, c.firstInstance);
-  }
-  void operator()(const cmd::DrawIndirect& c) {
-    if (c.indexed) enc.drawIndexedIndirect(buf(c.args), c.offset, c.drawCount, c.stride);
-    else enc.drawIndirect(buf(c.args), c.offset, c.drawCount, c.stride);
-  }
-  void operator()(const cmd::Dispatch& c) { enc.dispatch(c.x, c.y, c.z); }
-  void operator()(const cmd::DispatchIndirect& c) { enc.dispatchIndirect(buf(c.args), c.offset); }
-  void operator()(const cmd::CopyBuffer& c) { enc.copyBuffer(buf(c.src), c.srcOffset, buf(c.dst), c.dstOffset, c.size); }
-  void operator()(const cmd::CopyBufferTexture& c) {
-    ResolvedCopy r{buf(c.buffer), tex(c.texture), c.region};
-    if (c.toTexture) enc.copyBufferToTexture(r);
-    else enc.copyTextureToBuffer(r);
-  }
-  void operator()(const cmd::CopyTexture& c) { enc.copyTexture(tex(c.src), tex(c.dst), c.region); }
-  void operator()(const cmd::FillBuffer& c) { enc.fillBuffer(buf(c.dst), c.offset, c.size, c.value); }
 };
 
 }  // namespace
@@ -677,10 +669,7 @@ SubmitId Device::submit(CommandList&& list) {
   for (auto h : s.samplers) d.samplers.get(h).lastUse = id;
   for (auto h : s.pipelines) d.pipelines.get(h).lastUse = id;
   if (transient) transient->busyUntil = id;
-  if (ts && !s.passNames.empty()) {
-    d.passNames[id] = std::move(s.passNames);
-    while (d.passNames.size() > 256) d.passNames.erase(d.passNames.begin());
-  }
+  if (ts && !s.passNames.empty()) d.passNames.keep(id, std::move(s.passNames));
   d.collect();
   s.reset();
   if (d.freeStreams.size() < 8) d.freeStreams.push_back(std::move(list.stream_));
@@ -696,16 +685,16 @@ void Device::wait(SubmitId id) {
 
 void Device::waitIdle() { wait(impl_->lastSubmitted); }
 
-bool Device::isComplete(SubmitId id) { return impl_->driver->completed() >= id; }
-
 std::vector<PassTiming> Device::timings(SubmitId id) {
   wait(id);
-  auto it = impl_->passNames.find(id);
-  if (it == impl_->passNames.end()) return {};
+  // The rhi and the driver keep the same submissions (backend::KeptTimings): an older one throws
+  // here, before the driver is asked.
+  const std::vector<std::string>* names = impl_->passNames.find(id);
+  if (!names) return {};
   const auto ticks = impl_->driver->timestamps(id);
   std::vector<PassTiming> out;
-  for (size_t i = 0; i < it->second.size() && 2 * i + 1 < ticks.size(); ++i)
-    out.push_back({it->second[i], ticks[2 * i], ticks[2 * i + 1]});
+  for (size_t i = 0; i < names->size() && 2 * i + 1 < ticks.size(); ++i)
+    out.push_back({(*names)[i], ticks[2 * i], ticks[2 * i + 1]});
   return out;
 }
 

@@ -1,11 +1,11 @@
 // Internals of rhi::Device: handle pools, the recorded command stream, the hazard tracker.
 #pragma once
 
+#include <squall/rhi/backend_support.h>
 #include <squall/rhi/device.h>
 #include <squall/rhi/driver.h>
 
 #include <deque>
-#include <map>
 #include <memory>
 #include <string>
 #include <variant>
@@ -154,6 +154,8 @@ struct Bound {
   TextureRange range;
 };
 
+// The recorded commands, one per entry of commands.inc. Those it declares SQUALL_RECORDED are
+// the rhi's own, here; the others' fields are the list's.
 namespace cmd {
 struct BeginRenderPass {
   RenderPassDesc desc;
@@ -174,81 +176,27 @@ struct EndPass {
 struct Barrier {  // accesses of the next command, outside render passes
   uint32_t firstAccess = 0, accessCount = 0;
 };
-struct SetPipeline {
-  Pipeline pipeline;
-};
-struct SetViewport {
-  Viewport viewport;
-};
-struct SetScissor {
-  Rect rect;
-};
-struct SetVertexBuffer {
-  uint32_t slot;
-  Buffer buffer;
-  uint64_t offset;
-};
-struct SetIndexBuffer {
-  Buffer buffer;
-  IndexType type;
-  uint64_t offset;
-};
 struct SetBindings {
   uint32_t first = 0, count = 0;  // into CommandStream::bound
 };
 struct PushConstants {
   uint32_t offset = 0;
-  uint32_t dataOffset = 0, size = 0;
+  uint32_t dataOffset = 0, size = 0;  // into CommandStream::data
 };
-struct Draw {
-  uint32_t vertexCount, instanceCount, firstVertex, firstInstance;
-};
-struct DrawIndexed {
-  uint32_t indexCount, instanceCount, firstIndex;
-  int32_t vertexOffset;
-  uint32_t firstInstance;
-};
-struct DrawIndirect {
-  Buffer args;
-  uint64_t offset;
-  uint32_t drawCount, stride;
-  bool indexed;
-};
-struct Dispatch {
-  uint32_t x, y, z;
-};
-struct DispatchIndirect {
-  Buffer args;
-  uint64_t offset;
-};
-struct CopyBuffer {
-  Buffer src;  // none: the stream's transient data (updateBuffer)
-  uint64_t srcOffset;
-  Buffer dst;
-  uint64_t dstOffset, size;
-};
-struct CopyBufferTexture {
-  Buffer buffer;
-  Texture texture;
-  BufferTextureCopy region;
-  bool toTexture;
-};
-struct CopyTexture {
-  Texture src, dst;
-  TextureCopy region;
-};
-struct FillBuffer {
-  Buffer dst;
-  uint64_t offset, size;
-  uint32_t value;
-};
+#define SQUALL_COMMAND(Name, method, ...) \
+  struct Name {                           \
+    SQUALL_COMMAND_FIELDS(__VA_ARGS__)    \
+  };
+#include <squall/rhi/commands.inc>
 }  // namespace cmd
 
-using Command = std::variant<cmd::BeginRenderPass, cmd::EndRenderPass, cmd::BeginPass, cmd::EndPass, cmd::Barrier,
-                             cmd::SetPipeline, cmd::SetViewport, cmd::SetScissor, cmd::SetVertexBuffer,
-                             cmd::SetIndexBuffer, cmd::SetBindings, cmd::PushConstants, cmd::Draw,
-                             cmd::DrawIndexed, cmd::DrawIndirect, cmd::Dispatch, cmd::DispatchIndirect,
-                             cmd::CopyBuffer, cmd::CopyBufferTexture, cmd::CopyTexture, cmd::FillBuffer>;
+template <class First, class... Commands>
+using VariantOfRest = std::variant<Commands...>;
+using Command = VariantOfRest<void
+#define SQUALL_COMMAND(Name, method, ...) , cmd::Name
+#define SQUALL_RECORDED(Name) , cmd::Name
+#include <squall/rhi/commands.inc>
+                              >;
 
 struct CommandStream {
   std::string name;
@@ -264,7 +212,6 @@ struct CommandStream {
 
   // Recording state.
   bool inRenderPass = false, inPass = false;
-  uint32_t passWidth = 0, passHeight = 0;
   std::string currentPass;
   std::vector<Format> passColorFormats;
   Format passDepthFormat = Format::Undefined;
@@ -293,7 +240,7 @@ struct Device::Impl {
   Pool<ShaderRec, Shader> shaders{"shader"};
   Pool<PipelineRec, Pipeline> pipelines{"pipeline"};
   SubmitId lastSubmitted = 0;
-  std::map<SubmitId, std::vector<std::string>> passNames;  // of submissions with timestamps
+  backend::KeptTimings<std::vector<std::string>> passNames;  // of submissions with timestamps
 
   using Grave = std::variant<std::unique_ptr<backend::BufferObject>, std::unique_ptr<backend::TextureObject>,
                              std::unique_ptr<backend::SamplerObject>, std::unique_ptr<backend::ShaderObject>,

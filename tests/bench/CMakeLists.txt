@@ -12,7 +12,8 @@ squall_add_shader_library(squall_bench_shaders SOURCE_DIR ${CMAKE_CURRENT_SOURCE
 
 if(SQUALL_VULKAN)
   add_executable(squall_bench_rhi_overhead rhi_overhead_vulkan.cpp)
-  target_link_libraries(squall_bench_rhi_overhead PRIVATE squall::backends squall::backend_vulkan
+  # driverOf and the Vulkan handles behind the device: the backend interface, explicitly.
+  target_link_libraries(squall_bench_rhi_overhead PRIVATE squall::backends squall::backend_vulkan squall::rhi_backend
                         squall_bench_shaders benchmark::benchmark)
   # Designated initializers that leave members at their defaults are the rhi's style.
   target_compile_options(squall_bench_rhi_overhead PRIVATE -Wno-missing-field-initializers)
@@ -20,7 +21,7 @@ endif()
 
 if(SQUALL_OPENGL)
   add_executable(squall_bench_rhi_overhead_gl rhi_overhead_opengl.cpp)
-  target_link_libraries(squall_bench_rhi_overhead_gl PRIVATE squall::backends squall::backend_opengl
+  target_link_libraries(squall_bench_rhi_overhead_gl PRIVATE squall::backends squall::backend_opengl squall::rhi_backend
                         squall_bench_shaders benchmark::benchmark)
   target_compile_options(squall_bench_rhi_overhead_gl PRIVATE -Wno-missing-field-initializers)
 endif()

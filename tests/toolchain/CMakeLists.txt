@@ -12,3 +12,12 @@ squall_toolchain_test(glsl_error_names_file_and_line syntax_error.frag "syntax_e
 squall_toolchain_test(error_in_include_names_the_include include_error.frag "broken.glsl:3")
 squall_toolchain_test(unsupported_construct_names_the_shader separate_sampler.frag
                       "shader 'separate_sampler.frag': separate texture/sampler")
+
+# Layers the build holds: a technique source that includes the backend interface fails to build
+# (layers.cmake), with squall_techniques' include directories as the main build has them.
+add_test(NAME toolchain.technique_including_the_backend_interface_fails
+         COMMAND ${CMAKE_COMMAND} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/layers -DCXX=${CMAKE_CXX_COMPILER}
+                 "-DTECHNIQUE_INCLUDES=$<JOIN:$<TARGET_PROPERTY:squall_techniques,INCLUDE_DIRECTORIES>,|>"
+                 "-DBACKEND_INCLUDES=$<JOIN:$<TARGET_PROPERTY:squall_rhi_backend,INTERFACE_INCLUDE_DIRECTORIES>;$<TARGET_PROPERTY:squall_rhi,INTERFACE_INCLUDE_DIRECTORIES>,|>"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
+set_tests_properties(toolchain.technique_including_the_backend_interface_fails PROPERTIES LABELS "unit;toolchain")

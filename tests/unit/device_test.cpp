@@ -2,6 +2,7 @@
 // throw an Error naming the resource and the reason, and leave no API validation message.
 #include <squall/backends.h>
 #include <squall/conformance.h>
+#include <squall/rhi/backend_support.h>
 #include <squall/shaders.h>
 
 #include <gtest/gtest.h>
@@ -257,6 +258,38 @@ TEST_P(DeviceTest, TimestampsArePerPassAndOrdered) {
   EXPECT_LE(timings[0].endNs, timings[1].beginNs);
   EXPECT_LE(timings[1].beginNs, timings[1].endNs);
   device_->destroy(t);
+  device_->destroy(b);
+}
+
+// One retention rule for the rhi's pass names and the driver's timestamps: the timings of the
+// last kKeptTimedSubmissions timed submissions are kept, and asking for an older one is an error
+// (it used to be an empty answer: the drivers kept 64 timestamp results, the rhi 256 name lists).
+TEST_P(DeviceTest, TimingsOlderThanWhatIsKeptAreAnError) {
+  if (!device_->caps().timestamps) GTEST_SKIP() << "no timestamps on " << GetParam();
+  Buffer b = device_->createBuffer({.size = 256, .name = "kept"});
+  auto submit = [&](const std::string& name, bool timestamps) {
+    CommandList cmd = device_->commands(name, {.timestamps = timestamps});
+    cmd.beginPass(name);
+    cmd.fillBuffer(b, 0, 256, 1);
+    cmd.endPass();
+    return device_->submit(std::move(cmd));
+  };
+  const SubmitId dropped = submit("dropped", true);
+  const SubmitId oldestKept = submit("oldest kept", true);
+  SubmitId last = oldestKept;
+  for (size_t i = 1; i < backend::kKeptTimedSubmissions; ++i) {
+    submit("untimed", false);  // only timed submissions count
+    last = submit("pass " + std::to_string(i), true);
+  }
+  const std::string message = "timings of submission " + std::to_string(dropped) + " are no longer kept";
+  expectError([&] { device_->timings(dropped); }, {message.c_str()});
+  const auto oldest = device_->timings(oldestKept);
+  ASSERT_EQ(oldest.size(), 1u);
+  EXPECT_EQ(oldest[0].name, "oldest kept");
+  const auto newest = device_->timings(last);
+  ASSERT_EQ(newest.size(), 1u);
+  EXPECT_EQ(newest[0].name, "pass " + std::to_string(backend::kKeptTimedSubmissions - 1));
+  EXPECT_TRUE(device_->timings(submit("untimed", false)).empty());  // recent, without timestamps
   device_->destroy(b);
 }
 

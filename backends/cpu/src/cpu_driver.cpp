@@ -1,5 +1,6 @@
 // The Driver: capabilities, objects, synchronous submissions, the worker pool, the entry.
 #include <squall/backends/cpu.h>
+#include <squall/rhi/backend_support.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -257,26 +258,31 @@ class CpuDriver final : public be::Driver {
     return std::make_unique<CpuEncoder>(device_, timestampCount);
   }
   rhi::SubmitId submit(std::unique_ptr<be::Encoder> encoder) override {
-    // Synchronous: the work is done when submit returns (its workgroups spread over the pool).
+    // Synchronous: the work is done when submit returns (its workgroups spread over the pool),
+    // so a submission is retired as soon as it ran, or failed.
     auto& e = static_cast<CpuEncoder&>(*encoder);
-    const rhi::SubmitId id = ++submitted_;
+    const rhi::SubmitId id = inFlight_.push(std::unique_ptr<CpuEncoder>(static_cast<CpuEncoder*>(encoder.release())));
+    auto retire = [&](bool ran) {
+      inFlight_.retireCompleted([](const CpuEncoder&) { return true; },
+                                [&](rhi::SubmitId serial, std::unique_ptr<CpuEncoder> done) {
+                                  if (ran && !done->timestamps().empty())
+                                    timestamps_.keep(serial, std::move(done->timestamps()));
+                                });
+    };
     try {
       e.execute();
     } catch (...) {
-      completed_ = id;
+      retire(false);
       throw;
     }
-    completed_ = id;
-    if (!e.timestamps().empty()) timestamps_.emplace_back(id, std::move(e.timestamps()));
-    if (timestamps_.size() > 64) timestamps_.erase(timestamps_.begin());
+    retire(true);
     return id;
   }
-  rhi::SubmitId completed() override { return completed_; }
+  rhi::SubmitId completed() override { return inFlight_.completed(); }
   void wait(rhi::SubmitId) override {}
   std::vector<uint64_t> timestamps(rhi::SubmitId serial) override {
-    for (auto& [id, ts] : timestamps_)
-      if (id == serial) return ts;
-    return {};
+    const std::vector<uint64_t>* ts = timestamps_.find(serial);
+    return ts ? *ts : std::vector<uint64_t>{};
   }
   std::vector<std::string> takeMessages() override { return device_.diagnostics.take(); }
 
@@ -284,8 +290,8 @@ class CpuDriver final : public be::Driver {
   Device device_;
   rhi::DeviceInfo info_;
   rhi::Capabilities caps_;
-  rhi::SubmitId submitted_ = 0, completed_ = 0;
-  std::vector<std::pair<rhi::SubmitId, std::vector<uint64_t>>> timestamps_;
+  be::InFlight<CpuEncoder> inFlight_;
+  be::KeptTimings<std::vector<uint64_t>> timestamps_;
 };
 
 }  // namespace

@@ -179,8 +179,8 @@ void CpuEncoder::copyBuffer(be::BufferObject* src, uint64_t srcOffset, be::Buffe
   });
 }
 
-void CpuEncoder::copyBufferToTexture(const be::ResolvedCopy& copy) {
-  commands_.push_back([b = &buf(copy.buffer), t = &tex(copy.texture), r = copy.region] {
+void CpuEncoder::copyBufferToTexture(be::BufferObject* src, be::TextureObject* dst, const rhi::BufferTextureCopy& region) {
+  commands_.push_back([b = &buf(src), t = &tex(dst), r = region] {
     const TextureData& d = t->data;
     const size_t row = size_t(r.width) * d.texelBytes;
     const std::byte* from = b->memory.data() + r.bufferOffset;
@@ -189,8 +189,8 @@ void CpuEncoder::copyBufferToTexture(const be::ResolvedCopy& copy) {
   });
 }
 
-void CpuEncoder::copyTextureToBuffer(const be::ResolvedCopy& copy) {
-  commands_.push_back([b = &buf(copy.buffer), t = &tex(copy.texture), r = copy.region] {
+void CpuEncoder::copyTextureToBuffer(be::TextureObject* src, be::BufferObject* dst, const rhi::BufferTextureCopy& region) {
+  commands_.push_back([b = &buf(dst), t = &tex(src), r = region] {
     const TextureData& d = t->data;
     const size_t row = size_t(r.width) * d.texelBytes;
     std::byte* to = b->memory.data() + r.bufferOffset;
@@ -201,11 +201,9 @@ void CpuEncoder::copyTextureToBuffer(const be::ResolvedCopy& copy) {
 
 void CpuEncoder::copyTexture(be::TextureObject* src, be::TextureObject* dst, const rhi::TextureCopy& region) {
   commands_.push_back([s = &tex(src), d = &tex(dst), r = region] {
-    const uint32_t w = r.width ? r.width : s->data.mipWidth(r.srcMip);
-    const uint32_t h = r.height ? r.height : s->data.mipHeight(r.srcMip);
-    const size_t row = size_t(w) * s->data.texelBytes;
+    const size_t row = size_t(r.width) * s->data.texelBytes;
     for (uint32_t l = 0; l < r.layerCount; ++l)
-      for (uint32_t y = 0; y < h; ++y)
+      for (uint32_t y = 0; y < r.height; ++y)
         std::memmove(d->data.texel(r.dstMip, r.dstLayer + l, r.dstX, r.dstY + y),
                      s->data.texel(r.srcMip, r.srcLayer + l, r.srcX, r.srcY + y), row);
   });

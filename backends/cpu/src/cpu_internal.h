@@ -135,31 +135,7 @@ class CpuEncoder final : public be::Encoder {
   void execute();
   std::vector<uint64_t>& timestamps() { return timestamps_; }
 
-  void barrier(const be::Barrier& b) override;
-  void beginTimedPass(std::string_view name, uint32_t timestampIndex) override;
-  void endTimedPass(uint32_t timestampIndex) override;
-  void beginRenderPass(const be::ResolvedRenderPass& pass) override;
-  void endRenderPass() override;
-  void setPipeline(be::PipelineObject* pipeline) override;
-  void setViewport(const rhi::Viewport& v) override;
-  void setScissor(const rhi::Rect& r) override;
-  void setVertexBuffer(uint32_t slot, be::BufferObject* buffer, uint64_t offset) override;
-  void setIndexBuffer(be::BufferObject* buffer, rhi::IndexType type, uint64_t offset) override;
-  void setBindings(std::span<const be::ResolvedBinding> bindings) override;
-  void pushConstants(uint32_t offset, std::span<const std::byte> data) override;
-  void draw(uint32_t vertexCount, uint32_t instanceCount, uint32_t firstVertex, uint32_t firstInstance) override;
-  void drawIndexed(uint32_t indexCount, uint32_t instanceCount, uint32_t firstIndex, int32_t vertexOffset,
-                   uint32_t firstInstance) override;
-  void drawIndirect(be::BufferObject* args, uint64_t offset, uint32_t drawCount, uint32_t stride) override;
-  void drawIndexedIndirect(be::BufferObject* args, uint64_t offset, uint32_t drawCount, uint32_t stride) override;
-  void dispatch(uint32_t x, uint32_t y, uint32_t z) override;
-  void dispatchIndirect(be::BufferObject* args, uint64_t offset) override;
-  void copyBuffer(be::BufferObject* src, uint64_t srcOffset, be::BufferObject* dst, uint64_t dstOffset,
-                  uint64_t size) override;
-  void copyBufferToTexture(const be::ResolvedCopy& copy) override;
-  void copyTextureToBuffer(const be::ResolvedCopy& copy) override;
-  void copyTexture(be::TextureObject* src, be::TextureObject* dst, const rhi::TextureCopy& region) override;
-  void fillBuffer(be::BufferObject* dst, uint64_t offset, uint64_t size, uint32_t value) override;
+#include <squall/rhi/encoder_overrides.inc>
 
  private:
   void runDispatch(const CpuPipeline& p, const std::shared_ptr<Bindings>& b, glm::uvec3 groups);

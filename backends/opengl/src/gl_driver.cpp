@@ -12,7 +12,6 @@
 namespace squall::backends::opengl {
 
 namespace {
-constexpr size_t kKeptTimestampResults = 64;
 constexpr uint64_t kPushRingSize = 1u << 20;
 
 const char* debugTypeName(GLenum t) {
@@ -64,10 +63,6 @@ std::string str(const GL& gl, GLenum e) {
 }  // namespace
 
 [[noreturn]] void fail(std::string_view what) { throw Error(std::string(what)); }
-
-std::string describeObject(std::string_view kind, std::string_view name) {
-  return std::string(kind) + (name.empty() ? " (unnamed)" : " '" + std::string(name) + "'");
-}
 
 const char* glErrorName(GLenum e) {
   switch (e) {
@@ -175,9 +170,8 @@ GLDriver::GLDriver(const rhi::DeviceDesc& desc, bool gl45) : ctx_(std::make_shar
 
 GLDriver::~GLDriver() {
   ctx_->current();
-  if (lastSubmitted_) wait(lastSubmitted_);
-  for (auto& f : inFlight_) retire(std::move(f));
-  inFlight_.clear();
+  wait(inFlight_.lastSubmitted());
+  inFlight_.drain([&](rhi::SubmitId serial, std::unique_ptr<Frame> f) { retire(serial, std::move(f)); });
   if (pushRing_) ctx_->gl.DeleteBuffers(1, &pushRing_);
   if (ctx_->debugOutput) {
     ctx_->gl.DebugMessageCallback(nullptr, nullptr);
@@ -271,16 +265,13 @@ rhi::SubmitId GLDriver::submit(std::unique_ptr<rb::Encoder> encoder) {
   ctx_->current();
   std::unique_ptr<Frame> f = enc->finish();
   encoder.reset();
-  const rhi::SubmitId serial = ++lastSubmitted_;
-  f->serial = serial;
   f->fence = ctx_->gl.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
   ctx_->gl.Flush();
   ctx_->checkErrors("submission '" + f->name + "'");
-  inFlight_.push_back(std::move(f));
-  return serial;
+  return inFlight_.push(std::move(f));
 }
 
-void GLDriver::retire(std::unique_ptr<Frame> f) {
+void GLDriver::retire(rhi::SubmitId serial, std::unique_ptr<Frame> f) {
   const GL& gl = ctx_->gl;
   if (!f->queries.empty()) {
     std::vector<uint64_t> ns(f->queries.size(), 0);
@@ -291,44 +282,38 @@ void GLDriver::retire(std::unique_ptr<Frame> f) {
       ns[i] = v;
     }
     gl.DeleteQueries(GLsizei(f->queries.size()), f->queries.data());
-    timestamps_[f->serial] = std::move(ns);
-    while (timestamps_.size() > kKeptTimestampResults) timestamps_.erase(timestamps_.begin());
+    timestamps_.keep(serial, std::move(ns));
   }
   if (f->fence) gl.DeleteSync(f->fence);
 }
 
 rhi::SubmitId GLDriver::completed() {
   ctx_->current();
-  while (!inFlight_.empty()) {
-    Frame& f = *inFlight_.front();
-    const GLenum r = ctx_->gl.ClientWaitSync(f.fence, 0, 0);
-    if (r == GL_TIMEOUT_EXPIRED) break;
-    if (r == GL_WAIT_FAILED) throw Error("glClientWaitSync failed for " + describeObject("submission", f.name));
-    auto done = std::move(inFlight_.front());
-    inFlight_.pop_front();
-    retire(std::move(done));
-  }
-  return inFlight_.empty() ? lastSubmitted_ : inFlight_.front()->serial - 1;
+  return inFlight_.retireCompleted(
+      [&](const Frame& f) {
+        const GLenum r = ctx_->gl.ClientWaitSync(f.fence, 0, 0);
+        if (r == GL_WAIT_FAILED) throw Error("glClientWaitSync failed for " + describeObject("submission", f.name));
+        return r != GL_TIMEOUT_EXPIRED;
+      },
+      [&](rhi::SubmitId serial, std::unique_ptr<Frame> f) { retire(serial, std::move(f)); });
 }
 
 void GLDriver::wait(rhi::SubmitId serial) {
   ctx_->current();
-  for (const auto& f : inFlight_) {
-    if (f->serial > serial) break;
+  inFlight_.forEachUpTo(serial, [&](rhi::SubmitId, const Frame& f) {
     for (;;) {
-      const GLenum r = ctx_->gl.ClientWaitSync(f->fence, GL_SYNC_FLUSH_COMMANDS_BIT, 1000000000ull);
+      const GLenum r = ctx_->gl.ClientWaitSync(f.fence, GL_SYNC_FLUSH_COMMANDS_BIT, 1000000000ull);
       if (r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED) break;
-      if (r == GL_WAIT_FAILED) throw Error("glClientWaitSync failed for " + describeObject("submission", f->name));
+      if (r == GL_WAIT_FAILED) throw Error("glClientWaitSync failed for " + describeObject("submission", f.name));
     }
-  }
+  });
   completed();
 }
 
 std::vector<uint64_t> GLDriver::timestamps(rhi::SubmitId serial) {
   if (serial > completed()) wait(serial);
-  auto it = timestamps_.find(serial);
-  if (it == timestamps_.end()) return {};
-  return it->second;
+  const std::vector<uint64_t>* ts = timestamps_.find(serial);
+  return ts ? *ts : std::vector<uint64_t>{};
 }
 
 std::vector<std::string> GLDriver::takeMessages() {

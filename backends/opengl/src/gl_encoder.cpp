@@ -39,8 +39,9 @@ GLbitfield memoryBarrierBits(uint32_t dstAccess) {
 // Reads a whole mip level of one GL image (2D, a cube face, or all layers/slices) to the host.
 std::vector<std::byte> readLevel(const GL& gl, GLTexture& t, uint32_t mip, uint32_t face) {
   const uint32_t bpp = rhi::formatInfo(t.desc.format).bytesPerTexel;
-  const uint32_t depth = t.desc.type == rhi::TextureType::Tex2DArray ? t.desc.layers : t.mipDepth(mip);
-  std::vector<std::byte> out(size_t(t.mipWidth(mip)) * t.mipHeight(mip) * depth * bpp);
+  const rb::MipSize size = rb::mipSize(t.desc, mip);
+  const uint32_t depth = t.desc.type == rhi::TextureType::Tex2DArray ? t.desc.layers : size.depth;
+  std::vector<std::byte> out(size_t(size.width) * size.height * depth * bpp);
   const GLenum target = t.desc.type == rhi::TextureType::Cube ? GL_TEXTURE_CUBE_MAP_POSITIVE_X + face : t.target;
   gl.BindTexture(t.target, t.id);
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -52,7 +53,8 @@ std::vector<std::byte> readLevel(const GL& gl, GLTexture& t, uint32_t mip, uint3
 void extract(const GLTexture& t, uint32_t mip, const std::vector<std::byte>& level, uint32_t x, uint32_t y,
              uint32_t w, uint32_t h, uint32_t layer, std::byte* out) {
   const size_t bpp = rhi::formatInfo(t.desc.format).bytesPerTexel;
-  const size_t rowBytes = size_t(t.mipWidth(mip)) * bpp, slice = rowBytes * t.mipHeight(mip);
+  const rb::MipSize size = rb::mipSize(t.desc, mip);
+  const size_t rowBytes = size_t(size.width) * bpp, slice = rowBytes * size.height;
   for (uint32_t r = 0; r < h; ++r)
     std::memcpy(out + size_t(r) * w * bpp, level.data() + layer * slice + (y + r) * rowBytes + x * bpp, w * bpp);
 }
@@ -165,8 +167,6 @@ void GLEncoder::beginRenderPass(const rb::ResolvedRenderPass& pass) {
     throw Error("render pass '" + std::string(pass.name) + "': the GL framebuffer of its attachments is incomplete (" +
                 hex + ")");
   }
-  passWidth_ = pass.width;
-  passHeight_ = pass.height;
   pass_.colors = pass.colors;
   pass_.depth = pass.depth;
 
@@ -474,23 +474,23 @@ void GLEncoder::copyBuffer(rb::BufferObject* src, uint64_t srcOffset, rb::Buffer
                         GLsizeiptr(size));
 }
 
-void GLEncoder::copyBufferToTexture(const rb::ResolvedCopy& copy) {
-  GLTexture* t = tex(copy.texture);
-  const auto& r = copy.region;
+void GLEncoder::copyBufferToTexture(rb::BufferObject* src, rb::TextureObject* dst,
+                                    const rhi::BufferTextureCopy& r) {
+  GLTexture* t = tex(dst);
   gl_.ActiveTexture(GL_TEXTURE0 + ctx_->scratchUnit);
-  gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, buf(copy.buffer)->id);
+  gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, buf(src)->id);
   uploadRegion(gl_, *t, r.mip, r.x, r.y, r.layer, r.width, r.height, r.layerCount, offsetPtr(r.bufferOffset));
   gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
   gl_.BindTexture(t->target, 0);
 }
 
-void GLEncoder::copyTextureToBuffer(const rb::ResolvedCopy& copy) {
-  GLTexture* t = tex(copy.texture);
-  const auto& r = copy.region;
+void GLEncoder::copyTextureToBuffer(rb::TextureObject* src, rb::BufferObject* dst,
+                                    const rhi::BufferTextureCopy& r) {
+  GLTexture* t = tex(src);
   const size_t bpp = rhi::formatInfo(t->desc.format).bytesPerTexel;
   const size_t slice = size_t(r.width) * r.height * bpp;
   if (gl_.GetTextureSubImage) {
-    gl_.BindBuffer(GL_PIXEL_PACK_BUFFER, buf(copy.buffer)->id);
+    gl_.BindBuffer(GL_PIXEL_PACK_BUFFER, buf(dst)->id);
     gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
     gl_.GetTextureSubImage(t->id, GLint(r.mip), GLint(r.x), GLint(r.y), GLint(r.layer), GLsizei(r.width),
                            GLsizei(r.height), GLsizei(r.layerCount), t->fmt.format, t->fmt.type,
@@ -508,7 +508,7 @@ void GLEncoder::copyTextureToBuffer(const rb::ResolvedCopy& copy) {
     extract(*t, r.mip, level, r.x, r.y, r.width, r.height, cube ? 0 : r.layer + i, out.data() + i * slice);
   }
   gl_.BindTexture(t->target, 0);
-  gl_.BindBuffer(GL_COPY_WRITE_BUFFER, buf(copy.buffer)->id);
+  gl_.BindBuffer(GL_COPY_WRITE_BUFFER, buf(dst)->id);
   gl_.BufferSubData(GL_COPY_WRITE_BUFFER, GLintptr(r.bufferOffset), GLsizeiptr(out.size()), out.data());
 }
 

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <squall/platforms/gl_context.h>
+#include <squall/rhi/backend_support.h>
 #include <squall/rhi/driver.h>
 
 #define GL_GLEXT_PROTOTYPES 1  // only for decltype of the entry points below; nothing links them
@@ -28,7 +29,6 @@
 
 #include <array>
 #include <cstdint>
-#include <deque>
 #include <map>
 #include <memory>
 #include <span>
@@ -114,7 +114,7 @@ struct Context {
 };
 
 [[noreturn]] void fail(std::string_view what);
-std::string describeObject(std::string_view kind, std::string_view name);
+using rb::describeObject;
 const char* glErrorName(GLenum e);
 
 // ---------------------------------------------------------------------------------------------
@@ -162,11 +162,6 @@ struct GLTexture final : rb::TextureObject {
   // Views over a sub-range of an array's layers (4.5 only), by {baseMip, mipCount, baseLayer,
   // layerCount}; deleted with the texture.
   std::map<std::array<uint32_t, 4>, GLuint> layerViews;
-  uint32_t mipWidth(uint32_t mip) const { return std::max(1u, desc.width >> mip); }
-  uint32_t mipHeight(uint32_t mip) const { return std::max(1u, desc.height >> mip); }
-  uint32_t mipDepth(uint32_t mip) const {
-    return desc.type == rhi::TextureType::Tex3D ? std::max(1u, desc.depth >> mip) : 1u;
-  }
   uint32_t layers() const {  // GL layers: array layers, 6 cube faces, 3D depth at mip 0
     return desc.type == rhi::TextureType::Cube ? 6u : desc.type == rhi::TextureType::Tex2DArray ? desc.layers : 1u;
   }
@@ -227,7 +222,6 @@ std::unique_ptr<rb::PipelineObject> createComputePipeline(const std::shared_ptr<
 // ---------------------------------------------------------------------------------------------
 // Submissions.
 struct Frame {
-  rhi::SubmitId serial = 0;
   std::string name;
   std::vector<GLuint> queries;   // timestamps, indexed as written (0: none)
   std::vector<bool> written;
@@ -241,31 +235,7 @@ class GLEncoder final : public rb::Encoder {
   GLEncoder(GLDriver* driver, std::unique_ptr<Frame> frame);
   ~GLEncoder() override;
 
-  void barrier(const rb::Barrier& b) override;
-  void beginTimedPass(std::string_view name, uint32_t timestampIndex) override;
-  void endTimedPass(uint32_t timestampIndex) override;
-  void beginRenderPass(const rb::ResolvedRenderPass& pass) override;
-  void endRenderPass() override;
-  void setPipeline(rb::PipelineObject* pipeline) override;
-  void setViewport(const rhi::Viewport& v) override;
-  void setScissor(const rhi::Rect& r) override;
-  void setVertexBuffer(uint32_t slot, rb::BufferObject* buffer, uint64_t offset) override;
-  void setIndexBuffer(rb::BufferObject* buffer, rhi::IndexType type, uint64_t offset) override;
-  void setBindings(std::span<const rb::ResolvedBinding> bindings) override;
-  void pushConstants(uint32_t offset, std::span<const std::byte> data) override;
-  void draw(uint32_t vertexCount, uint32_t instanceCount, uint32_t firstVertex, uint32_t firstInstance) override;
-  void drawIndexed(uint32_t indexCount, uint32_t instanceCount, uint32_t firstIndex, int32_t vertexOffset,
-                   uint32_t firstInstance) override;
-  void drawIndirect(rb::BufferObject* args, uint64_t offset, uint32_t drawCount, uint32_t stride) override;
-  void drawIndexedIndirect(rb::BufferObject* args, uint64_t offset, uint32_t drawCount, uint32_t stride) override;
-  void dispatch(uint32_t x, uint32_t y, uint32_t z) override;
-  void dispatchIndirect(rb::BufferObject* args, uint64_t offset) override;
-  void copyBuffer(rb::BufferObject* src, uint64_t srcOffset, rb::BufferObject* dst, uint64_t dstOffset,
-                  uint64_t size) override;
-  void copyBufferToTexture(const rb::ResolvedCopy& copy) override;
-  void copyTextureToBuffer(const rb::ResolvedCopy& copy) override;
-  void copyTexture(rb::TextureObject* src, rb::TextureObject* dst, const rhi::TextureCopy& region) override;
-  void fillBuffer(rb::BufferObject* dst, uint64_t offset, uint64_t size, uint32_t value) override;
+#include <squall/rhi/encoder_overrides.inc>
 
   std::unique_ptr<Frame> finish();
 
@@ -284,7 +254,6 @@ class GLEncoder final : public rb::Encoder {
   uint32_t attribFirstInstance_ = 0;
   GLuint fbo_ = 0;
   rb::ResolvedRenderPass pass_;
-  uint32_t passWidth_ = 0, passHeight_ = 0;
   bool renderPassGroup_ = false;
   struct VertexBinding {
     GLBuffer* buffer = nullptr;
@@ -337,14 +306,13 @@ class GLDriver final : public rb::Driver {
   uint64_t allocatePush(uint32_t size);
 
  private:
-  void retire(std::unique_ptr<Frame> f);
+  void retire(rhi::SubmitId serial, std::unique_ptr<Frame> f);
 
   std::shared_ptr<Context> ctx_;
   rhi::DeviceInfo info_;
   rhi::Capabilities caps_;
-  std::deque<std::unique_ptr<Frame>> inFlight_;
-  std::map<rhi::SubmitId, std::vector<uint64_t>> timestamps_;
-  rhi::SubmitId lastSubmitted_ = 0;
+  rb::InFlight<Frame> inFlight_;
+  rb::KeptTimings<std::vector<uint64_t>> timestamps_;
   GLuint pushRing_ = 0;
   uint64_t pushRingSize_ = 0, pushRingHead_ = 0;
 };

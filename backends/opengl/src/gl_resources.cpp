@@ -92,7 +92,8 @@ std::unique_ptr<rb::TextureObject> createTexture(const std::shared_ptr<Context>&
     }
   } else {
     for (uint32_t m = 0; m < desc.mips; ++m) {
-      const auto mw = GLsizei(t->mipWidth(m)), mh = GLsizei(t->mipHeight(m));
+      const rb::MipSize size = rb::mipSize(desc, m);
+      const auto mw = GLsizei(size.width), mh = GLsizei(size.height);
       const auto level = GLint(m), internal = GLint(t->fmt.internal);
       switch (desc.type) {
         case rhi::TextureType::Tex2D:
@@ -107,7 +108,7 @@ std::unique_ptr<rb::TextureObject> createTexture(const std::shared_ptr<Context>&
           gl.TexImage3D(t->target, level, internal, mw, mh, GLsizei(desc.layers), 0, t->fmt.format, t->fmt.type, nullptr);
           break;
         case rhi::TextureType::Tex3D:
-          gl.TexImage3D(t->target, level, internal, mw, mh, GLsizei(t->mipDepth(m)), 0, t->fmt.format, t->fmt.type,
+          gl.TexImage3D(t->target, level, internal, mw, mh, GLsizei(size.depth), 0, t->fmt.format, t->fmt.type,
                         nullptr);
           break;
       }

@@ -9,7 +9,6 @@
 namespace squall::backends::vulkan {
 
 namespace {
-constexpr size_t kKeptTimestampResults = 64;
 constexpr uint32_t kDescriptorPoolSets = 1024;
 }  // namespace
 
@@ -17,11 +16,10 @@ VulkanDriver::VulkanDriver(const rhi::DeviceDesc& desc) : ctx_(createContext(des
 
 VulkanDriver::~VulkanDriver() {
   if (ctx_->device) vkDeviceWaitIdle(ctx_->device);
-  for (auto& f : inFlight_) destroyFrame(*f);
+  inFlight_.drain([&](rhi::SubmitId, std::unique_ptr<Frame> f) { destroyFrame(*f); });
   for (auto& f : free_) destroyFrame(*f);
-  inFlight_.clear();
   free_.clear();
-  ctx_->completedSerial = lastSubmitted_;
+  ctx_->completedSerial = inFlight_.lastSubmitted();
   ctx_->destroyRetired(true);
   // The device and instance go with the last object holding the context.
 }
@@ -165,11 +163,10 @@ void VulkanDriver::recycle(std::unique_ptr<Frame> f) {
   for (VkDescriptorPool p : f->descriptorPools) vkResetDescriptorPool(ctx_->device, p, 0);
   f->descriptorPool = 0;
   f->timestampCount = 0;
-  f->serial = 0;
   free_.push_back(std::move(f));
 }
 
-void VulkanDriver::retire(std::unique_ptr<Frame> f) {
+void VulkanDriver::retire(rhi::SubmitId serial, std::unique_ptr<Frame> f) {
   if (f->timestampCount) {
     std::vector<uint64_t> raw(size_t(f->timestampCount) * 2);
     // The fence has signalled, so every written query is available; unwritten ones read 0.
@@ -185,10 +182,9 @@ void VulkanDriver::retire(std::unique_ptr<Frame> f) {
       const bool available = raw[2 * i + 1] != 0;
       ns[i] = available ? static_cast<uint64_t>(std::llround(double(raw[2 * i] & mask) * period)) : 0;
     }
-    timestamps_[f->serial] = std::move(ns);
-    while (timestamps_.size() > kKeptTimestampResults) timestamps_.erase(timestamps_.begin());
+    timestamps_.keep(serial, std::move(ns));
   }
-  ctx_->completedSerial = f->serial;
+  ctx_->completedSerial = serial;
   check(vkResetFences(ctx_->device, 1, &f->fence), "vkResetFences", describeObject("submission", f->name));
   recycle(std::move(f));
   bool anyRetired;
@@ -229,7 +225,7 @@ rhi::SubmitId VulkanDriver::submit(std::unique_ptr<rb::Encoder> encoder) {
   if (!enc) throw Error("Vulkan driver: submit() got an encoder of another backend");
   std::unique_ptr<Frame> f = enc->finish();
   encoder.reset();
-  const rhi::SubmitId serial = lastSubmitted_ + 1;
+  const rhi::SubmitId serial = inFlight_.next();
   const std::string what = describeObject("submission", f->name);
 
   VkCommandBuffer cmds[2];
@@ -288,34 +284,27 @@ rhi::SubmitId VulkanDriver::submit(std::unique_ptr<rb::Encoder> encoder) {
     ctx_->pendingInit.clear();
     ctx_->nextSerial = serial + 1;
   }
-  lastSubmitted_ = serial;
-  f->serial = serial;
-  inFlight_.push_back(std::move(f));
-  return serial;
+  return inFlight_.push(std::move(f));
 }
 
 rhi::SubmitId VulkanDriver::completed() {
-  while (!inFlight_.empty()) {
-    Frame& f = *inFlight_.front();
-    const VkResult r = vkGetFenceStatus(ctx_->device, f.fence);
-    if (r == VK_NOT_READY) break;
-    if (r != VK_SUCCESS) fail("vkGetFenceStatus", describeObject("submission", f.name), r);
-    auto done = std::move(inFlight_.front());
-    inFlight_.pop_front();
-    retire(std::move(done));
-  }
-  return inFlight_.empty() ? lastSubmitted_ : inFlight_.front()->serial - 1;
+  return inFlight_.retireCompleted(
+      [&](const Frame& f) {
+        const VkResult r = vkGetFenceStatus(ctx_->device, f.fence);
+        if (r == VK_NOT_READY) return false;
+        if (r != VK_SUCCESS) fail("vkGetFenceStatus", describeObject("submission", f.name), r);
+        return true;
+      },
+      [&](rhi::SubmitId serial, std::unique_ptr<Frame> f) { retire(serial, std::move(f)); });
 }
 
 void VulkanDriver::wait(rhi::SubmitId serial) {
-  if (serial > lastSubmitted_) serial = lastSubmitted_;
   std::vector<VkFence> fences;
   std::string name;
-  for (const auto& f : inFlight_) {
-    if (f->serial > serial) break;
-    fences.push_back(f->fence);
-    name = f->name;
-  }
+  inFlight_.forEachUpTo(serial, [&](rhi::SubmitId, const Frame& f) {
+    fences.push_back(f.fence);
+    name = f.name;
+  });
   if (!fences.empty()) {
     const VkResult r = vkWaitForFences(ctx_->device, static_cast<uint32_t>(fences.size()), fences.data(),
                                        VK_TRUE, UINT64_MAX);
@@ -326,9 +315,8 @@ void VulkanDriver::wait(rhi::SubmitId serial) {
 
 std::vector<uint64_t> VulkanDriver::timestamps(rhi::SubmitId serial) {
   if (serial > completed()) wait(serial);
-  auto it = timestamps_.find(serial);
-  if (it == timestamps_.end()) return {};
-  return it->second;
+  const std::vector<uint64_t>* ts = timestamps_.find(serial);
+  return ts ? *ts : std::vector<uint64_t>{};
 }
 
 std::vector<std::string> VulkanDriver::takeMessages() {

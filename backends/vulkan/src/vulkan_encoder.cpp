@@ -342,24 +342,24 @@ VkBufferImageCopy bufferImageRegion(const VulkanTexture* t, const rhi::BufferTex
   r.bufferImageHeight = 0;
   r.imageSubresource = {t->aspect, c.mip, is3D ? 0u : c.layer, is3D ? 1u : c.layerCount};
   r.imageOffset = {int32_t(c.x), int32_t(c.y), is3D ? int32_t(c.layer) : 0};
-  const uint32_t w = c.width ? c.width : t->mipWidth(c.mip) - c.x;
-  const uint32_t h = c.height ? c.height : t->mipHeight(c.mip) - c.y;
-  r.imageExtent = {w, h, is3D ? c.layerCount : 1u};
+  r.imageExtent = {c.width, c.height, is3D ? c.layerCount : 1u};
   return r;
 }
 
 }  // namespace
 
-void VulkanEncoder::copyBufferToTexture(const rb::ResolvedCopy& copy) {
-  VulkanTexture* t = tex(copy.texture);
-  const VkBufferImageCopy r = bufferImageRegion(t, copy.region);
-  vkCmdCopyBufferToImage(cmd_, buf(copy.buffer)->buffer, t->image, VK_IMAGE_LAYOUT_GENERAL, 1, &r);
+void VulkanEncoder::copyBufferToTexture(rb::BufferObject* src, rb::TextureObject* dst,
+                                        const rhi::BufferTextureCopy& region) {
+  VulkanTexture* t = tex(dst);
+  const VkBufferImageCopy r = bufferImageRegion(t, region);
+  vkCmdCopyBufferToImage(cmd_, buf(src)->buffer, t->image, VK_IMAGE_LAYOUT_GENERAL, 1, &r);
 }
 
-void VulkanEncoder::copyTextureToBuffer(const rb::ResolvedCopy& copy) {
-  VulkanTexture* t = tex(copy.texture);
-  const VkBufferImageCopy r = bufferImageRegion(t, copy.region);
-  vkCmdCopyImageToBuffer(cmd_, t->image, VK_IMAGE_LAYOUT_GENERAL, buf(copy.buffer)->buffer, 1, &r);
+void VulkanEncoder::copyTextureToBuffer(rb::TextureObject* src, rb::BufferObject* dst,
+                                        const rhi::BufferTextureCopy& region) {
+  VulkanTexture* t = tex(src);
+  const VkBufferImageCopy r = bufferImageRegion(t, region);
+  vkCmdCopyImageToBuffer(cmd_, t->image, VK_IMAGE_LAYOUT_GENERAL, buf(dst)->buffer, 1, &r);
 }
 
 void VulkanEncoder::copyTexture(rb::TextureObject* srcObj, rb::TextureObject* dstObj,
@@ -374,10 +374,8 @@ void VulkanEncoder::copyTexture(rb::TextureObject* srcObj, rb::TextureObject* ds
   r.dstSubresource = {d->aspect, c.dstMip, d3 ? 0u : c.dstLayer, d3 ? 1u : layers};
   r.srcOffset = {int32_t(c.srcX), int32_t(c.srcY), s3 ? int32_t(c.srcLayer) : 0};
   r.dstOffset = {int32_t(c.dstX), int32_t(c.dstY), d3 ? int32_t(c.dstLayer) : 0};
-  const uint32_t w = c.width ? c.width : s->mipWidth(c.srcMip) - c.srcX;
-  const uint32_t h = c.height ? c.height : s->mipHeight(c.srcMip) - c.srcY;
   // Between a 3D and a 2D (array) image, the 2D side's layers meet the 3D side's slices.
-  r.extent = {w, h, (s3 || d3) ? layers : 1u};
+  r.extent = {c.width, c.height, (s3 || d3) ? layers : 1u};
   vkCmdCopyImage(cmd_, s->image, VK_IMAGE_LAYOUT_GENERAL, d->image, VK_IMAGE_LAYOUT_GENERAL, 1, &r);
 }
 

@@ -13,6 +13,7 @@
 // are global memory barriers and no per-image layout is tracked.
 #pragma once
 
+#include <squall/rhi/backend_support.h>
 #include <squall/rhi/driver.h>
 
 #include <vulkan/vulkan.h>
@@ -20,8 +21,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
-#include <deque>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <span>
@@ -188,12 +187,6 @@ struct VulkanTexture final : rb::TextureObject {
   // The cached view (created on first use).
   VkImageView view(VkImageViewType type, uint32_t baseMip, uint32_t mipCount, uint32_t baseLayer,
                    uint32_t layerCount);
-  // Mip level size.
-  uint32_t mipWidth(uint32_t mip) const { return std::max(1u, desc.width >> mip); }
-  uint32_t mipHeight(uint32_t mip) const { return std::max(1u, desc.height >> mip); }
-  uint32_t mipDepth(uint32_t mip) const {
-    return desc.type == rhi::TextureType::Tex3D ? std::max(1u, desc.depth >> mip) : 1u;
-  }
   ~VulkanTexture() override;
 };
 
@@ -254,7 +247,6 @@ struct Frame {
   VkQueryPool queries = VK_NULL_HANDLE;
   uint32_t queryCapacity = 0;
   uint32_t timestampCount = 0;
-  rhi::SubmitId serial = 0;
   std::string name;
 };
 
@@ -265,35 +257,7 @@ class VulkanEncoder final : public rb::Encoder {
   VulkanEncoder(VulkanDriver* driver, std::unique_ptr<Frame> frame);
   ~VulkanEncoder() override;
 
-  void barrier(const rb::Barrier& b) override;
-  void beginTimedPass(std::string_view name, uint32_t timestampIndex) override;
-  void endTimedPass(uint32_t timestampIndex) override;
-  void beginRenderPass(const rb::ResolvedRenderPass& pass) override;
-  void endRenderPass() override;
-  void setPipeline(rb::PipelineObject* pipeline) override;
-  void setViewport(const rhi::Viewport& v) override;
-  void setScissor(const rhi::Rect& r) override;
-  void setVertexBuffer(uint32_t slot, rb::BufferObject* buffer, uint64_t offset) override;
-  void setIndexBuffer(rb::BufferObject* buffer, rhi::IndexType type, uint64_t offset) override;
-  void setBindings(std::span<const rb::ResolvedBinding> bindings) override;
-  void pushConstants(uint32_t offset, std::span<const std::byte> data) override;
-  void draw(uint32_t vertexCount, uint32_t instanceCount, uint32_t firstVertex,
-            uint32_t firstInstance) override;
-  void drawIndexed(uint32_t indexCount, uint32_t instanceCount, uint32_t firstIndex,
-                   int32_t vertexOffset, uint32_t firstInstance) override;
-  void drawIndirect(rb::BufferObject* args, uint64_t offset, uint32_t drawCount,
-                    uint32_t stride) override;
-  void drawIndexedIndirect(rb::BufferObject* args, uint64_t offset, uint32_t drawCount,
-                           uint32_t stride) override;
-  void dispatch(uint32_t x, uint32_t y, uint32_t z) override;
-  void dispatchIndirect(rb::BufferObject* args, uint64_t offset) override;
-  void copyBuffer(rb::BufferObject* src, uint64_t srcOffset, rb::BufferObject* dst,
-                  uint64_t dstOffset, uint64_t size) override;
-  void copyBufferToTexture(const rb::ResolvedCopy& copy) override;
-  void copyTextureToBuffer(const rb::ResolvedCopy& copy) override;
-  void copyTexture(rb::TextureObject* src, rb::TextureObject* dst,
-                   const rhi::TextureCopy& region) override;
-  void fillBuffer(rb::BufferObject* dst, uint64_t offset, uint64_t size, uint32_t value) override;
+#include <squall/rhi/encoder_overrides.inc>
 
   // Ends recording and hands the frame back (Driver::submit).
   std::unique_ptr<Frame> finish();
@@ -353,16 +317,15 @@ class VulkanDriver final : public rb::Driver {
 
  private:
   std::unique_ptr<Frame> acquireFrame();
-  void retire(std::unique_ptr<Frame> frame);  // fence signalled: harvest and recycle
+  void retire(rhi::SubmitId serial, std::unique_ptr<Frame> frame);  // fence signalled: harvest, recycle
   void destroyFrame(Frame& frame);
 
   rhi::DeviceInfo info_;  // (declared before ctx_: createContext fills them)
   rhi::Capabilities caps_;
   std::shared_ptr<Context> ctx_;
   std::vector<std::unique_ptr<Frame>> free_;
-  std::deque<std::unique_ptr<Frame>> inFlight_;  // in serial order
-  rhi::SubmitId lastSubmitted_ = 0;
-  std::map<rhi::SubmitId, std::vector<uint64_t>> timestamps_;  // harvested, not yet fetched
+  rb::InFlight<Frame> inFlight_;
+  rb::KeptTimings<std::vector<uint64_t>> timestamps_;
 };
 
 }  // namespace squall::backends::vulkan

@@ -10,26 +10,8 @@
 namespace squall::techniques {
 namespace {
 
-struct CapabilityField {
-  std::string_view name;
-  bool rhi::Capabilities::*field;
-};
-
-// The boolean fields of rhi::Capabilities, spelled as in the struct.
-constexpr std::array kCapabilityFields{
-    CapabilityField{"compute", &rhi::Capabilities::compute},
-    CapabilityField{"geometryShader", &rhi::Capabilities::geometryShader},
-    CapabilityField{"drawIndirect", &rhi::Capabilities::drawIndirect},
-    CapabilityField{"multiDrawIndirect", &rhi::Capabilities::multiDrawIndirect},
-    CapabilityField{"drawIndirectFirstInstance", &rhi::Capabilities::drawIndirectFirstInstance},
-    CapabilityField{"indirectIndexOffset", &rhi::Capabilities::indirectIndexOffset},
-    CapabilityField{"storageBuffers", &rhi::Capabilities::storageBuffers},
-    CapabilityField{"vertexStores", &rhi::Capabilities::vertexStores},
-    CapabilityField{"fragmentStores", &rhi::Capabilities::fragmentStores},
-    CapabilityField{"timestamps", &rhi::Capabilities::timestamps},
-    CapabilityField{"textureLayerRanges", &rhi::Capabilities::textureLayerRanges},
-    CapabilityField{"linesAndPoints", &rhi::Capabilities::linesAndPoints},
-};
+// Tier files name the capabilities as rhi::Capabilities' fields (squall/rhi/capabilities.inc).
+constexpr const auto& kCapabilityFields = rhi::kCapabilityFields;
 
 bool validName(std::string_view s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {

@@ -189,9 +189,9 @@ class Device {
   SubmitId submit(CommandList&& commands);
   void wait(SubmitId id);
   void waitIdle();
-  bool isComplete(SubmitId id);
   // Per-pass timestamps of a submission (waits for it). Empty when the list was recorded
-  // without CommandOptions::timestamps or the device has no timestamps.
+  // without CommandOptions::timestamps or the device has no timestamps. Those of the last 64
+  // submissions with timestamps are kept; asking for an older one throws Error.
   std::vector<PassTiming> timings(SubmitId id);
 
   // Validation-layer / debug-output messages since the last call.

@@ -92,7 +92,8 @@ void validateSpirv(std::span<const uint32_t> words, std::string_view name);
 // entry point or one not called "main".
 ShaderReflection reflectSpirv(std::span<const uint32_t> words, std::string_view name);
 
-// A human-readable dump (used by the build's *.layout.txt files and `squall shaders`).
+// A human-readable dump: the <shader>.spv.layout.txt the build writes beside each module
+// (shaders/tools/embed_shaders.cpp).
 std::string describe(const ShaderReflection& r);
 
 }  // namespace squall::rhi

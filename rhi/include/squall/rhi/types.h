@@ -140,6 +140,9 @@ struct TextureDesc {
   std::string name;
 };
 
+// The size of mip level `mip` of a texture dimension of `base` texels (never below 1).
+constexpr uint32_t mipExtent(uint32_t base, uint32_t mip) { return base >> mip ? base >> mip : 1u; }
+
 // A range of mips and layers (for 3D textures, layers are depth slices).
 struct TextureRange {
   uint32_t baseMip = 0;
@@ -348,22 +351,25 @@ struct Limits {
 };
 
 struct Capabilities {
-  bool compute = false;
-  bool geometryShader = false;
-  bool drawIndirect = false;
-  bool multiDrawIndirect = false;       // drawCount > 1 in one indirect draw
-  bool drawIndirectFirstInstance = false;
-  bool indirectIndexOffset = false;     // indexed indirect draws with a non-zero index buffer offset
-  bool storageBuffers = false;          // in compute; vertex/fragment: see below
-  bool vertexStores = false;            // storage writes from vertex/geometry shaders
-  bool fragmentStores = false;          // storage writes from fragment shaders
-  bool timestamps = false;
-  bool textureLayerRanges = false;      // sampling a sub-range of an array texture's layers
-  bool linesAndPoints = false;          // rasterizing lines and points (triangles: always)
+  // One bool per capability of capabilities.inc, false unless the backend reports it.
+#define SQUALL_CAPABILITY(name, label) bool name = false;
+#include <squall/rhi/capabilities.inc>
   std::array<uint32_t, kFormatCount> formats{};  // FormatCaps bits per Format
   Limits limits;
 
   uint32_t format(Format f) const { return formats[static_cast<size_t>(f)]; }
+};
+
+// Every capability, in the order of capabilities.inc: its name (the field's, as tier files
+// spell it), a label for people (`squall devices`), and the field.
+struct CapabilityField {
+  const char* name;
+  const char* label;
+  bool Capabilities::*field;
+};
+inline constexpr CapabilityField kCapabilityFields[] = {
+#define SQUALL_CAPABILITY(name, label) {#name, label, &Capabilities::name},
+#include <squall/rhi/capabilities.inc>
 };
 
 struct DeviceInfo {

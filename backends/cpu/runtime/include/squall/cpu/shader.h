@@ -133,11 +133,9 @@ struct TextureData {
   std::byte* bytes = nullptr;
   std::array<size_t, 16> mipOffset{};  // byte offset of each mip
 
-  uint32_t mipWidth(uint32_t m) const { return width >> m ? width >> m : 1; }
-  uint32_t mipHeight(uint32_t m) const { return height >> m ? height >> m : 1; }
-  uint32_t mipDepth(uint32_t m) const {
-    return type == rhi::TextureType::Tex3D ? (depth >> m ? depth >> m : 1) : 1;
-  }
+  uint32_t mipWidth(uint32_t m) const { return rhi::mipExtent(width, m); }
+  uint32_t mipHeight(uint32_t m) const { return rhi::mipExtent(height, m); }
+  uint32_t mipDepth(uint32_t m) const { return type == rhi::TextureType::Tex3D ? rhi::mipExtent(depth, m) : 1; }
   // Array layers (cube: 6 faces; 3D: the mip's slices).
   uint32_t mipLayers(uint32_t m) const { return type == rhi::TextureType::Tex3D ? mipDepth(m) : layers; }
   std::byte* texel(uint32_t mip, uint32_t layer, uint32_t x, uint32_t y) const {

@@ -1,23 +1,29 @@
-// squall rhi — the one list of what a backend implements.
+// squall rhi — the backend interface: what a backend implements, and nothing a technique sees.
 //
-// This header is for backends only; techniques never include it. The rhi Device owns handles,
-// validates every call, tracks hazards and lifetimes, and hands each backend only valid,
-// resolved work:
+// This header belongs to the squall_rhi_backend target, which backends (and the tools and tests
+// that reach a backend's driver) link; squall_techniques cannot include it (the build holds it:
+// tests/toolchain/layers). The rhi Device owns handles, validates every call, tracks hazards and
+// lifetimes, and hands each backend only valid, resolved work:
 //   * objects: create/destroy of buffers, textures, samplers, shaders, pipelines — each backend
 //     derives its own object types from the empty bases below;
 //   * submissions: the rhi walks a recorded CommandList and calls an Encoder with resolved
-//     objects and the barriers it computed; Driver::submit then executes it.
-// A new backend starts as a Driver whose methods throw "not implemented" and grows from there.
+//     objects and the barriers it computed (the commands: commands.inc); Driver::submit then
+//     executes it.
+// What every backend keeps the same way (serials of submissions in flight, the timestamps kept,
+// mip extents) is in backend_support.h. A new backend starts as a Driver whose methods throw
+// "not implemented" and grows from there.
 #pragma once
 
 #include <squall/rhi/reflection.h>
 #include <squall/rhi/types.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace squall::rhi::backend {
@@ -108,44 +114,69 @@ struct ResolvedBinding {
   TextureRange range;  // sampled: mips/layers (resolved, no ~0u); storage: baseMip is the mip
 };
 
-struct ResolvedCopy {
-  BufferObject* buffer = nullptr;
-  TextureObject* texture = nullptr;
-  BufferTextureCopy region;  // width/height resolved
+// The type an Encoder method receives for a parameter that commands.inc declares as T: a
+// handle becomes the backend's object, a scalar is passed by value, a struct by reference.
+template <class T>
+struct ArgOf {
+  using type = std::conditional_t<std::is_scalar_v<T>, T, const T&>;
 };
+template <>
+struct ArgOf<Buffer> {
+  using type = BufferObject*;
+};
+template <>
+struct ArgOf<Texture> {
+  using type = TextureObject*;
+};
+template <>
+struct ArgOf<Pipeline> {
+  using type = PipelineObject*;
+};
+template <class T>
+struct ArgOf<std::span<T>> {
+  using type = std::span<T>;
+};
+template <>
+struct ArgOf<std::string_view> {
+  using type = std::string_view;
+};
+template <class T>
+using Arg = typename ArgOf<T>::type;
 
-// Records one submission. The rhi calls these in recording order; all arguments are valid.
+// Expansions of a commands.inc parameter list, "(Type, name), ...":
+//   SQUALL_ENCODER_PARAMS   Arg<Type> name, ...   (an Encoder method's parameters)
+//   SQUALL_COMMAND_FIELDS   Type name{}; ...      (a recorded command's fields)
+//   SQUALL_COMMAND_ARGS     resolve(c.name), ...  (a walker's call, from a recorded command c)
+#define SQUALL_ENCODER_PARAMS(...) SQUALL_DETAIL_MAP(SQUALL_DETAIL_PARAM, SQUALL_DETAIL_COMMA __VA_OPT__(, ) __VA_ARGS__)
+#define SQUALL_COMMAND_FIELDS(...) SQUALL_DETAIL_MAP(SQUALL_DETAIL_FIELD, SQUALL_DETAIL_NONE __VA_OPT__(, ) __VA_ARGS__)
+#define SQUALL_COMMAND_ARGS(...) SQUALL_DETAIL_MAP(SQUALL_DETAIL_RESOLVE, SQUALL_DETAIL_COMMA __VA_OPT__(, ) __VA_ARGS__)
+#define SQUALL_DETAIL_PARAM(Type, name) ::squall::rhi::backend::Arg<Type> name
+#define SQUALL_DETAIL_FIELD(Type, name) Type name{};
+#define SQUALL_DETAIL_RESOLVE(Type, name) resolve(c.name)
+#define SQUALL_DETAIL_COMMA() ,
+#define SQUALL_DETAIL_NONE()
+// SQUALL_DETAIL_MAP(f, sep, pairs...): f(Type, name) for each pair, sep() between two.
+#define SQUALL_DETAIL_MAP(f, sep, ...) \
+  SQUALL_DETAIL_CAT(SQUALL_DETAIL_MAP_, SQUALL_DETAIL_COUNT(__VA_ARGS__))(f, sep __VA_OPT__(, ) __VA_ARGS__)
+#define SQUALL_DETAIL_COUNT(...) SQUALL_DETAIL_COUNT_(__VA_ARGS__ __VA_OPT__(, ) 6, 5, 4, 3, 2, 1, 0)
+#define SQUALL_DETAIL_COUNT_(a, b, c, d, e, f, n, ...) n
+#define SQUALL_DETAIL_CAT(a, b) SQUALL_DETAIL_CAT_(a, b)
+#define SQUALL_DETAIL_CAT_(a, b) a##b
+#define SQUALL_DETAIL_MAP_0(f, sep)
+#define SQUALL_DETAIL_MAP_1(f, sep, p) f p
+#define SQUALL_DETAIL_MAP_2(f, sep, p, ...) f p sep() SQUALL_DETAIL_MAP_1(f, sep, __VA_ARGS__)
+#define SQUALL_DETAIL_MAP_3(f, sep, p, ...) f p sep() SQUALL_DETAIL_MAP_2(f, sep, __VA_ARGS__)
+#define SQUALL_DETAIL_MAP_4(f, sep, p, ...) f p sep() SQUALL_DETAIL_MAP_3(f, sep, __VA_ARGS__)
+#define SQUALL_DETAIL_MAP_5(f, sep, p, ...) f p sep() SQUALL_DETAIL_MAP_4(f, sep, __VA_ARGS__)
+#define SQUALL_DETAIL_MAP_6(f, sep, p, ...) f p sep() SQUALL_DETAIL_MAP_5(f, sep, __VA_ARGS__)
+
+// Records one submission. The rhi calls these in recording order, with valid arguments (what
+// each may assume: commands.inc). Every method is one entry of commands.inc.
 class Encoder {
  public:
   virtual ~Encoder() = default;
-  virtual void barrier(const Barrier& b) = 0;
-  virtual void beginTimedPass(std::string_view name, uint32_t timestampIndex) = 0;  // writes ts
-  virtual void endTimedPass(uint32_t timestampIndex) = 0;                          // writes ts
-  virtual void beginRenderPass(const ResolvedRenderPass& pass) = 0;
-  virtual void endRenderPass() = 0;
-  virtual void setPipeline(PipelineObject* pipeline) = 0;
-  virtual void setViewport(const Viewport& v) = 0;
-  virtual void setScissor(const Rect& r) = 0;
-  virtual void setVertexBuffer(uint32_t slot, BufferObject* buffer, uint64_t offset) = 0;
-  virtual void setIndexBuffer(BufferObject* buffer, IndexType type, uint64_t offset) = 0;
-  // The full binding table of the current pipeline, sorted by (set, binding).
-  virtual void setBindings(std::span<const ResolvedBinding> bindings) = 0;
-  virtual void pushConstants(uint32_t offset, std::span<const std::byte> data) = 0;
-  virtual void draw(uint32_t vertexCount, uint32_t instanceCount, uint32_t firstVertex,
-                    uint32_t firstInstance) = 0;
-  virtual void drawIndexed(uint32_t indexCount, uint32_t instanceCount, uint32_t firstIndex,
-                           int32_t vertexOffset, uint32_t firstInstance) = 0;
-  virtual void drawIndirect(BufferObject* args, uint64_t offset, uint32_t drawCount, uint32_t stride) = 0;
-  virtual void drawIndexedIndirect(BufferObject* args, uint64_t offset, uint32_t drawCount,
-                                   uint32_t stride) = 0;
-  virtual void dispatch(uint32_t x, uint32_t y, uint32_t z) = 0;
-  virtual void dispatchIndirect(BufferObject* args, uint64_t offset) = 0;
-  virtual void copyBuffer(BufferObject* src, uint64_t srcOffset, BufferObject* dst, uint64_t dstOffset,
-                          uint64_t size) = 0;
-  virtual void copyBufferToTexture(const ResolvedCopy& copy) = 0;
-  virtual void copyTextureToBuffer(const ResolvedCopy& copy) = 0;
-  virtual void copyTexture(TextureObject* src, TextureObject* dst, const TextureCopy& region) = 0;
-  virtual void fillBuffer(BufferObject* dst, uint64_t offset, uint64_t size, uint32_t value) = 0;
+#define SQUALL_ENCODER_CALL(method, ...) virtual void method(SQUALL_ENCODER_PARAMS(__VA_ARGS__)) = 0;
+#include <squall/rhi/commands.inc>
 };
 
 class Driver {
@@ -185,7 +216,9 @@ class Driver {
   // The highest serial whose work has completed (all serials below it have too).
   virtual SubmitId completed() = 0;
   virtual void wait(SubmitId serial) = 0;
-  // Timestamps of a completed submission, in ns, indexed as written.
+  // Timestamps of a submission, in ns, indexed as written (waits for it; empty when it was begun
+  // with no timestamps). Kept for the submissions KeptTimings keeps (backend_support.h); asking
+  // for an older one throws Error.
   virtual std::vector<uint64_t> timestamps(SubmitId serial) = 0;
 
   // Validation/debug messages the API reported since the last call (empty when validation is

@@ -1,0 +1,2 @@
+// A technique source: it may include the rhi.
+#include <squall/rhi/device.h>
