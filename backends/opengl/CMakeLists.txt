@@ -14,7 +14,8 @@ add_library(squall_backend_opengl STATIC
 )
 add_library(squall::backend_opengl ALIAS squall_backend_opengl)
 target_include_directories(squall_backend_opengl PUBLIC include PRIVATE src)
-target_link_libraries(squall_backend_opengl PUBLIC squall::rhi_backend PRIVATE squall::platform_gl spirv-cross-glsl spirv-cross-core)
+target_link_libraries(squall_backend_opengl PUBLIC squall::rhi_backend
+                      PRIVATE squall::platform_gl spirv-cross-glsl spirv-cross-core)
 
 # The backend's own tests of its conventions (winding, origin, depth) on both entries.
 if(SQUALL_TESTS)

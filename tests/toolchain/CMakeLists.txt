@@ -15,9 +15,11 @@ squall_toolchain_test(unsupported_construct_names_the_shader separate_sampler.fr
 
 # Layers the build holds: a technique source that includes the backend interface fails to build
 # (layers.cmake), with squall_techniques' include directories as the main build has them.
+set(backend_includes "$<TARGET_PROPERTY:squall_rhi_backend,INTERFACE_INCLUDE_DIRECTORIES>"
+                     "$<TARGET_PROPERTY:squall_rhi,INTERFACE_INCLUDE_DIRECTORIES>")
 add_test(NAME toolchain.technique_including_the_backend_interface_fails
          COMMAND ${CMAKE_COMMAND} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/layers -DCXX=${CMAKE_CXX_COMPILER}
                  "-DTECHNIQUE_INCLUDES=$<JOIN:$<TARGET_PROPERTY:squall_techniques,INCLUDE_DIRECTORIES>,|>"
-                 "-DBACKEND_INCLUDES=$<JOIN:$<TARGET_PROPERTY:squall_rhi_backend,INTERFACE_INCLUDE_DIRECTORIES>;$<TARGET_PROPERTY:squall_rhi,INTERFACE_INCLUDE_DIRECTORIES>,|>"
+                 "-DBACKEND_INCLUDES=$<JOIN:${backend_includes},|>"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
 set_tests_properties(toolchain.technique_including_the_backend_interface_fails PROPERTIES LABELS "unit;toolchain")

@@ -260,8 +260,8 @@ class CpuDriver final : public be::Driver {
   rhi::SubmitId submit(std::unique_ptr<be::Encoder> encoder) override {
     // Synchronous: the work is done when submit returns (its workgroups spread over the pool),
     // so a submission is retired as soon as it ran, or failed.
-    auto& e = static_cast<CpuEncoder&>(*encoder);
-    const rhi::SubmitId id = inFlight_.push(std::unique_ptr<CpuEncoder>(static_cast<CpuEncoder*>(encoder.release())));
+    auto* e = static_cast<CpuEncoder*>(encoder.release());
+    const rhi::SubmitId id = inFlight_.push(std::unique_ptr<CpuEncoder>(e));
     auto retire = [&](bool ran) {
       inFlight_.retireCompleted([](const CpuEncoder&) { return true; },
                                 [&](rhi::SubmitId serial, std::unique_ptr<CpuEncoder> done) {
@@ -270,7 +270,7 @@ class CpuDriver final : public be::Driver {
                                 });
     };
     try {
-      e.execute();
+      e->execute();
     } catch (...) {
       retire(false);
       throw;

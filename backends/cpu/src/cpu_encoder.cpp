@@ -179,7 +179,8 @@ void CpuEncoder::copyBuffer(be::BufferObject* src, uint64_t srcOffset, be::Buffe
   });
 }
 
-void CpuEncoder::copyBufferToTexture(be::BufferObject* src, be::TextureObject* dst, const rhi::BufferTextureCopy& region) {
+void CpuEncoder::copyBufferToTexture(be::BufferObject* src, be::TextureObject* dst,
+                                     const rhi::BufferTextureCopy& region) {
   commands_.push_back([b = &buf(src), t = &tex(dst), r = region] {
     const TextureData& d = t->data;
     const size_t row = size_t(r.width) * d.texelBytes;
@@ -189,7 +190,8 @@ void CpuEncoder::copyBufferToTexture(be::BufferObject* src, be::TextureObject* d
   });
 }
 
-void CpuEncoder::copyTextureToBuffer(be::TextureObject* src, be::BufferObject* dst, const rhi::BufferTextureCopy& region) {
+void CpuEncoder::copyTextureToBuffer(be::TextureObject* src, be::BufferObject* dst,
+                                     const rhi::BufferTextureCopy& region) {
   commands_.push_back([b = &buf(dst), t = &tex(src), r = region] {
     const TextureData& d = t->data;
     const size_t row = size_t(r.width) * d.texelBytes;

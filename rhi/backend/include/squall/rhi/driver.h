@@ -147,9 +147,12 @@ using Arg = typename ArgOf<T>::type;
 //   SQUALL_ENCODER_PARAMS   Arg<Type> name, ...   (an Encoder method's parameters)
 //   SQUALL_COMMAND_FIELDS   Type name{}; ...      (a recorded command's fields)
 //   SQUALL_COMMAND_ARGS     resolve(c.name), ...  (a walker's call, from a recorded command c)
-#define SQUALL_ENCODER_PARAMS(...) SQUALL_DETAIL_MAP(SQUALL_DETAIL_PARAM, SQUALL_DETAIL_COMMA __VA_OPT__(, ) __VA_ARGS__)
-#define SQUALL_COMMAND_FIELDS(...) SQUALL_DETAIL_MAP(SQUALL_DETAIL_FIELD, SQUALL_DETAIL_NONE __VA_OPT__(, ) __VA_ARGS__)
-#define SQUALL_COMMAND_ARGS(...) SQUALL_DETAIL_MAP(SQUALL_DETAIL_RESOLVE, SQUALL_DETAIL_COMMA __VA_OPT__(, ) __VA_ARGS__)
+#define SQUALL_ENCODER_PARAMS(...) \
+  SQUALL_DETAIL_MAP(SQUALL_DETAIL_PARAM, SQUALL_DETAIL_COMMA __VA_OPT__(, ) __VA_ARGS__)
+#define SQUALL_COMMAND_FIELDS(...) \
+  SQUALL_DETAIL_MAP(SQUALL_DETAIL_FIELD, SQUALL_DETAIL_NONE __VA_OPT__(, ) __VA_ARGS__)
+#define SQUALL_COMMAND_ARGS(...) \
+  SQUALL_DETAIL_MAP(SQUALL_DETAIL_RESOLVE, SQUALL_DETAIL_COMMA __VA_OPT__(, ) __VA_ARGS__)
 #define SQUALL_DETAIL_PARAM(Type, name) ::squall::rhi::backend::Arg<Type> name
 #define SQUALL_DETAIL_FIELD(Type, name) Type name{};
 #define SQUALL_DETAIL_RESOLVE(Type, name) resolve(c.name)
