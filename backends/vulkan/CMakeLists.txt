@@ -14,4 +14,4 @@ add_library(squall::backend_vulkan ALIAS squall_backend_vulkan)
 target_include_directories(squall_backend_vulkan PUBLIC include PRIVATE src)
 # Public: vulkan_native.h (benchmarks only) exposes Vulkan handles. The instance and the
 # physical device come from platforms/context/vulkan.
-target_link_libraries(squall_backend_vulkan PUBLIC squall::rhi Vulkan::Vulkan PRIVATE squall::platform_vulkan)
+target_link_libraries(squall_backend_vulkan PUBLIC squall::rhi_backend Vulkan::Vulkan PRIVATE squall::platform_vulkan)
