@@ -12,11 +12,12 @@
 #include <squall/conformance.h>
 #include <squall/techniques/frame.h>
 
+#include "frame_support.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 
 namespace squall::techniques {
@@ -49,19 +50,8 @@ const Scene& town() {
   return scene;
 }
 
-std::unique_ptr<rhi::Device> device(const std::string& backend) {
-  auto d = createDevice({.backend = backend, .validation = true});
-  const char* require = std::getenv("SQUALL_REQUIRE_VALIDATION");
-  if (require && std::string(require) == "1" && !d->info().validation)
-    ADD_FAILURE() << "SQUALL_REQUIRE_VALIDATION=1 but validation is not active on " << backend;
-  return d;
-}
-
-void expectNoMessages(rhi::Device& d) {
-  d.waitIdle();
-  for (const auto& m : d.takeMessages())
-    if (!conformance::isAllowed(m, conformance::validationAllowList())) ADD_FAILURE() << "validation: " << m;
-}
+std::unique_ptr<rhi::Device> device(const std::string& backend) { return test::validatedDevice(backend); }
+void expectNoMessages(rhi::Device& d) { test::expectNoValidationMessages(d); }
 
 struct Frame {
   rhi::ImageData ldr, hdr;

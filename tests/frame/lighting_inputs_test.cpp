@@ -10,6 +10,8 @@
 #include <squall/backends.h>
 #include <squall/conformance.h>
 #include <squall/techniques/frame.h>
+
+#include "frame_support.h"
 #include <squall/techniques/technique.h>
 
 #include <gtest/gtest.h>
@@ -62,12 +64,8 @@ TechniqueEntry constantEntry() {
 
 class LightingInputsTest : public ::testing::TestWithParam<std::string> {
  protected:
-  void SetUp() override { device_ = createDevice({.backend = GetParam(), .validation = true}); }
-  void TearDown() override {
-    device_->waitIdle();
-    for (const auto& m : device_->takeMessages())
-      if (!conformance::isAllowed(m, conformance::validationAllowList())) ADD_FAILURE() << "validation: " << m;
-  }
+  void SetUp() override { device_ = test::validatedDevice(GetParam()); }
+  void TearDown() override { test::expectNoValidationMessages(*device_); }
   // The radiance with the built-in modules, and the given one before lighting (none: without).
   conformance::Image radiance(const TechniqueEntry* input) {
     std::vector<TechniqueEntry> list(builtinTechniques().begin(), builtinTechniques().end());

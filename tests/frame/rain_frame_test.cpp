@@ -7,8 +7,8 @@
 #include <squall/techniques/rain.h>
 
 #include <algorithm>
-#include <cstdlib>
 
+#include "frame_support.h"
 
 namespace squall::techniques {
 namespace {
@@ -18,14 +18,10 @@ constexpr RenderSize kSize{160, 90};
 class RainFrameTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    device_ = createDevice({.backend = GetParam(), .validation = true});
+    device_ = test::validatedDevice(GetParam());
     scene_ = defaultScene();
   }
-  void TearDown() override {
-    device_->waitIdle();
-    for (const auto& m : device_->takeMessages())
-      if (!conformance::isAllowed(m, conformance::validationAllowList())) ADD_FAILURE() << "validation: " << m;
-  }
+  void TearDown() override { test::expectNoValidationMessages(*device_); }
   static const rain::Rain* rainOf(const Renderer& r) { return r.technique<rain::Rain>("rain"); }
   bool canRain() const { return device_->caps().compute && device_->caps().storageBuffers; }
   static std::vector<std::string> scheduled(const Renderer& r) {

@@ -11,6 +11,8 @@
 #include <squall/backends.h>
 #include <squall/conformance.h>
 #include <squall/techniques/frame.h>
+
+#include "frame_support.h"
 #include <squall/techniques/technique.h>
 
 #include <gtest/gtest.h>
@@ -83,12 +85,8 @@ std::vector<TechniqueEntry> withTint() {
 
 class TintTest : public ::testing::TestWithParam<std::string> {
  protected:
-  void SetUp() override { device_ = createDevice({.backend = GetParam(), .validation = true}); }
-  void TearDown() override {
-    device_->waitIdle();
-    for (const auto& m : device_->takeMessages())
-      if (!conformance::isAllowed(m, conformance::validationAllowList())) ADD_FAILURE() << "validation: " << m;
-  }
+  void SetUp() override { device_ = test::validatedDevice(GetParam()); }
+  void TearDown() override { test::expectNoValidationMessages(*device_); }
   std::unique_ptr<rhi::Device> device_;
 };
 
