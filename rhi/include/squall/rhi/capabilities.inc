@@ -3,7 +3,7 @@
 //   SQUALL_CAPABILITY(name, label)
 //
 // Expanded into rhi::Capabilities' bool fields and rhi::kCapabilityFields (types.h), which
-// `squall devices` prints and tier files name in their "needs" (techniques/src/tiers). Each
+// `squall devices` prints and tier files name in their "needs" (techniques/tiers). Each
 // backend reports every one honestly; a new one is added here and in each backend's report.
 // SQUALL_CAPABILITY is undefined at the end of this file.
 

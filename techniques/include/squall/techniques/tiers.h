@@ -1,8 +1,8 @@
 // Tiers: the frame's quality settings, read from TOML files at run time.
 //
-// The passes declare the keys they read in a TierSchema (frameSchema() holds the frame's). Each
-// key has a pass, a name, a type (bool, int, float, or an enum of named choices), a range and a
-// help text. An enum choice can also list the device capabilities it needs (rain drawn by
+// The technique modules declare the keys they read in a TierSchema (frameSchema() holds those
+// of the built-in modules). Each key has a pass, a name, a type (bool, int, float, or an enum of
+// named choices), a range and a help text. An enum choice can also list the device capabilities it needs (rain drawn by
 // "geometry-shader" needs geometryShader). That list belongs in the schema because it is a fact
 // of the code that implements the choice. A tier file gives a value for every key, and where
 // the value needs a capability, the fallback to use on a device that lacks it:
@@ -85,7 +85,8 @@ class TierSchema {
   std::vector<TierKey> keys_;
 };
 
-// The frame's keys: output, shadow, lighting, tonemap, rain (frame_schema.cpp).
+// The keys the built-in technique modules declare (techniqueSchema(builtinTechniques()), in
+// techniques/frame/registry.cpp).
 const TierSchema& frameSchema();
 
 // The Capabilities field with that name (e.g. "geometryShader"), or nullopt if there is none.
