@@ -1,11 +1,11 @@
 // Tiers: the frame's quality settings, read from TOML files at run time.
 //
-// The technique modules declare the keys they read in a TierSchema (frameSchema() holds those
-// of the built-in modules). Each key has a pass, a name, a type (bool, int, float, or an enum of
-// named choices), a range and a help text. An enum choice can also list the device capabilities
-// it needs (rain drawn by "geometry-shader" needs geometryShader). That list belongs in the
-// schema because it is a fact of the code that implements the choice. A tier file gives a value for every key, and where
-// the value needs a capability, the fallback to use on a device that lacks it:
+// The technique modules declare the keys they read in a TierSchema (frameSchema() holds those of
+// the built-in modules). Each key has a pass, a name, a type (bool, int, float, or an enum of named
+// choices), a range and a help text. An enum choice can also list the device capabilities it needs
+// (rain drawn by "geometry-shader" needs geometryShader). That list belongs in the schema because
+// it is a fact of the code that implements the choice. A tier file gives a value for every key, and
+// where the value needs a capability, the fallback to use on a device that lacks it:
 //
 //     inherits = "current-gen"    # a built-in tier, or a path relative to this file (optional)
 //     description = "..."
