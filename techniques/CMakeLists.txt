@@ -7,16 +7,21 @@
 #   sky/        the sun and sky at an hour (no pass of its own: the frame's uniforms)
 #   <module>/   one technique each (shadow, gbuffer, lighting, rain, tonemap), its passes,
 #               pipelines, resources and tier keys; <module>/include/ if it has a public API
-# Sources are found by folder: a .cpp in one of these folders is part of the library.
+# Sources are found by folder: every folder here but include/ is part of the library (a new
+# module's folder needs no line here), and a folder's include/ is public.
 find_package(glm REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(TinyGLTF REQUIRED)
 
-set(SQUALL_TECHNIQUE_FOLDERS frame scene tiers sky shadow gbuffer lighting rain tonemap)
+file(GLOB SQUALL_TECHNIQUE_FOLDERS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(FILTER SQUALL_TECHNIQUE_FOLDERS EXCLUDE REGEX "^include$")
 set(SQUALL_TECHNIQUE_SOURCES)
 foreach(folder IN LISTS SQUALL_TECHNIQUE_FOLDERS)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
-  list(APPEND SQUALL_TECHNIQUE_SOURCES ${sources})
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${folder})
+    file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+    list(APPEND SQUALL_TECHNIQUE_SOURCES ${sources})
+  endif()
 endforeach()
 add_library(squall_techniques STATIC ${SQUALL_TECHNIQUE_SOURCES})
 add_library(squall::techniques ALIAS squall_techniques)
