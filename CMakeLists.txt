@@ -37,7 +37,6 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SquallShaders)
-include(SquallOpenImageIO)
 
 find_package(SPIRV-Tools REQUIRED CONFIG)
 find_package(spirv_cross_core REQUIRED CONFIG)

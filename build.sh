@@ -17,7 +17,7 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
   libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev
   glslang-dev glslang-tools spirv-tools spirv-cross libspirv-cross-c-shared-dev
-  libopenimageio-dev openimageio-tools libopenexr-dev libcli11-dev
+  libopenexr-dev libcli11-dev
   libglm-dev libtomlplusplus-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -5,6 +5,6 @@ find_package(nlohmann_json REQUIRED)
 add_executable(squall main.cpp devices.cpp conformance_table.cpp render.cpp tiers.cpp bench.cpp frame_io.cpp
                ${SQUALL_TEST_SANITIZER_SOURCES})
 target_link_libraries(squall PRIVATE squall::backends squall::techniques squall::conformance CLI11::CLI11
-                      OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json)
 # build/platforms/squall, where build.sh, the README and tests/identity/frames.sh run it.
 set_target_properties(squall PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/platforms)

@@ -1,11 +1,10 @@
 #include "frame_io.h"
 
 #include <squall/backends.h>
-
-#include <OpenImageIO/imageio.h>
+#include <squall/conformance.h>
 
 #include <cstdio>
-#include <system_error>
+#include <vector>
 
 namespace squall::cli {
 
@@ -45,38 +44,31 @@ std::unique_ptr<rhi::Device> makeDevice(const std::string& backend, const std::s
 
 void checkImagePath(const std::filesystem::path& path) {
   const std::string ext = path.extension().string();
-  if (ext.empty()) throw Error("--out " + path.string() + ": no file extension (.png, .exr, ...)");
-  auto out = OIIO::ImageOutput::create(path.string());
-  if (!out) throw Error("--out " + path.string() + ": OpenImageIO cannot write \"" + ext + "\" files");
+  if (ext != ".png" && ext != ".exr")
+    throw Error("--out " + path.string() + ": squall writes .png (the tone-mapped frame) or .exr (linear radiance), not \"" +
+                ext + "\"");
 }
 
 void writeImage(const std::filesystem::path& path, const rhi::ImageData& image) {
-  const bool half = image.format == rhi::Format::RGBA16F;
-  if (!half && image.format != rhi::Format::RGBA8Srgb && image.format != rhi::Format::RGBA8Unorm)
+  // The one image writer of the project (the tests' too): PNG, 8 bits, the sRGB codes as they
+  // are (RGB: alpha is always 1); EXR, 32-bit float RGBA, linear.
+  std::vector<float> pixels;
+  uint32_t channels = 0;
+  if (image.format == rhi::Format::RGBA16F) {
+    const conformance::Image values = conformance::decodeImage(image);
+    pixels.assign(values.values.begin(), values.values.end());
+    channels = 4;
+  } else if (image.format == rhi::Format::RGBA8Srgb || image.format == rhi::Format::RGBA8Unorm) {
+    channels = 3;
+    pixels.reserve(size_t(image.width) * image.height * channels);
+    for (size_t i = 0; i < image.bytes.size(); ++i)
+      if (i % 4 != 3) pixels.push_back(float(uint8_t(image.bytes[i])) / 255.0f);
+  } else {
     throw Error(path.string() + ": cannot write an image of format " + rhi::formatInfo(image.format).name);
-  const std::filesystem::path tmp = path.parent_path() / ("." + path.filename().string() + ".partial" + path.extension().string());
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  if (!out) throw Error(path.string() + ": OpenImageIO cannot write this kind of file");
-  // PNG and the like: RGB (alpha is always 1); EXR: RGBA half floats, linear.
-  const int channels = half ? 4 : 3;
-  OIIO::ImageSpec spec(int(image.width), int(image.height), channels, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8);
-  if (!half) spec.attribute("oiio:ColorSpace", "sRGB");
-  const size_t texel = rhi::formatInfo(image.format).bytesPerTexel;
-  bool ok = out->open(tmp.string(), spec) &&
-            out->write_image(half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8, image.bytes.data(), OIIO::stride_t(texel)) &&
-            out->close();
-  if (!ok) {
-    const std::string why = out->geterror();
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw Error(path.string() + ": " + why);
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw Error(path.string() + ": cannot replace the file: " + ec.message());
-  }
+  if (std::string err = conformance::writeImageFile(path, image.width, image.height, channels, pixels.data());
+      !err.empty())
+    throw Error(err);
 }
 
 }  // namespace squall::cli

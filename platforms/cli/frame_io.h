@@ -21,11 +21,11 @@ techniques::Scene makeScene(const std::string& path, double time, double rain = 
 
 std::unique_ptr<rhi::Device> makeDevice(const std::string& backend, const std::string& platform, bool validation);
 
-// Writes an RGBA8 sRGB image (PNG, JPEG, ...) or, for .exr, linear RGBA16F, through
-// OpenImageIO: to a temporary file beside the target, renamed over it only once complete.
+// Writes an RGBA8 sRGB image as .png or linear RGBA16F as .exr, through the conformance
+// library's writer (the tests' too): to a file beside the target, renamed over it once complete.
 void writeImage(const std::filesystem::path& path, const rhi::ImageData& image);
-// Throws unless OpenImageIO can write this file's extension (checked before rendering; the
-// folder is made when the image is written).
+// Throws unless the extension is .png or .exr (checked before rendering; the folder is made
+// when the image is written).
 void checkImagePath(const std::filesystem::path& path);
 
 }  // namespace squall::cli

@@ -58,7 +58,7 @@ squall_cli_test(render_size_beyond_limits nonzero "render size 100000x10 is beyo
                 ARGS render --size 100000x10 --out ${out}/huge.png ABSENT ${out}/huge.png)
 squall_cli_test(render_time_out_of_range nonzero "--time 25[.0-9]* is outside \\[0, 24\\] hours"
                 ARGS render --time 25 --out ${out}/late.png ABSENT ${out}/late.png)
-squall_cli_test(render_unknown_extension nonzero "--out .*frame.xyz: OpenImageIO cannot write \".xyz\" files"
+squall_cli_test(render_unknown_extension nonzero "--out .*frame.xyz: squall writes .png \\(the tone-mapped frame\\) or .exr \\(linear radiance\\), not \".xyz\""
                 ARGS render --out ${out}/frame.xyz)
 squall_cli_test(render_missing_scene nonzero "/nonexistent/town.toml"
                 ARGS render --scene /nonexistent/town.toml --out ${out}/missing.png ABSENT ${out}/missing.png)

@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
 # Bit-identity of the frame across a refactor: renders a fixed set of frames with one build, and
-# compares two such sets byte for byte (the PNGs), pixel for pixel with no tolerance (the EXRs,
-# whose header holds the time they were written).
+# compares two such sets byte for byte.
 #
 #   tests/identity/frames.sh render BUILD_DIR OUT_DIR   # e.g. the commit before, then after
 #   tests/identity/frames.sh compare BASE_DIR NEW_DIR   # exit 1 if any image differs
@@ -48,9 +47,10 @@ compare() {
     if [[ ! -f $new/${f##*/} ]]; then
       echo "missing in $new: ${f##*/}"; bad=$((bad + 1))
     elif ! cmp -s "$f" "$new/${f##*/}"; then
-      # An EXR carries the time it was written (OpenImageIO's DateTime): compare its pixels, any
-      # difference at all fails.
-      if [[ $f == *.exr ]] && idiff -fail 0 -failpercent 0 -warn 0 "$f" "$new/${f##*/}" >/dev/null; then continue; fi
+      # Sets rendered before squall wrote its own EXRs (OpenImageIO put the write time in the
+      # header) are compared by pixels, with no tolerance, where OpenImageIO's idiff is installed.
+      if [[ $f == *.exr ]] && command -v idiff >/dev/null &&
+        idiff -fail 0 -failpercent 0 -warn 0 "$f" "$new/${f##*/}" >/dev/null; then continue; fi
       echo "differs: ${f##*/}"; bad=$((bad + 1))
     fi
   done

@@ -1,10 +1,11 @@
 // Image files for a person to look at (a failing case's result, expected and difference images,
-// a frame test's pictures): PNG through stb_image_write, EXR through OpenEXR.
+// a frame test's pictures, `squall render`'s frames): PNG through stb_image_write, EXR through
+// OpenEXR. The project's one image writer.
 //
 // Not OpenImageIO: its Debian build loads about 260 shared libraries at start-up (codecs,
 // GStreamer, OpenVDB...), measured at 0.5 s of CPU per process here, and every CTest test is a
 // process of its own: that was about half of the test suite's time. The two writers here load a
-// handful of small libraries. The CLI keeps OpenImageIO for the formats it writes.
+// handful of small libraries.
 #include <squall/conformance.h>
 
 #include <OpenEXR/ImfChannelList.h>
