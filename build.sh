@@ -72,8 +72,10 @@ report() {
   [[ -f $log.part ]] && log=$log.part
   if [[ -f $log ]]; then
     echo "build.sh $mode: the ten slowest tests of the normal stage"
-    sed -nE 's/^.*Test +#[0-9]+: ([^ ]+) .* ([0-9]+\.[0-9]+) sec$/\2 \1/p' "$log" | sort -rn | head -10 |
-      awk '{printf "  %8.2f s  %s\n", $1, $2}'
+    # awk reads all of sort's output (head would close the pipe early: SIGPIPE, and with pipefail
+    # the report, and so build.sh, would exit 141 once the log outgrows the pipe's buffer).
+    sed -nE 's/^.*Test +#[0-9]+: ([^ ]+) .* ([0-9]+\.[0-9]+) sec$/\2 \1/p' "$log" | sort -rn |
+      awk 'NR <= 10 {printf "  %8.2f s  %s\n", $1, $2}'
   fi
   echo "build.sh $mode: wall time per stage"
   printf '%s\n' "${timings[@]}"
