@@ -11,13 +11,6 @@
 namespace squall::platforms::vulkan {
 namespace {
 
-template <class T>
-T vkStruct(VkStructureType type) {
-  T t{};
-  t.sType = type;
-  return t;
-}
-
 std::vector<VkExtensionProperties> instanceExtensions(const char* layer) {
   uint32_t n = 0;
   if (vkEnumerateInstanceExtensionProperties(layer, &n, nullptr) != VK_SUCCESS) return {};

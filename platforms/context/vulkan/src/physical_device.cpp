@@ -13,13 +13,6 @@
 namespace squall::platforms::vulkan {
 namespace {
 
-template <class T>
-T vkStruct(VkStructureType type) {
-  T t{};
-  t.sType = type;
-  return t;
-}
-
 std::vector<VkExtensionProperties> deviceExtensions(VkPhysicalDevice pd) {
   uint32_t n = 0;
   if (vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, nullptr) != VK_SUCCESS) return {};

@@ -16,4 +16,12 @@ std::unique_ptr<Instance> createHeadlessInstance(const InstanceDesc& desc);  // 
 
 bool hasExtension(const std::vector<VkExtensionProperties>& list, const char* name);
 
+// A Vulkan struct, zeroed, with its sType.
+template <class T>
+T vkStruct(VkStructureType type) {
+  T t{};
+  t.sType = type;
+  return t;
+}
+
 }  // namespace squall::platforms::vulkan
