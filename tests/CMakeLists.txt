@@ -1,6 +1,7 @@
 # The test executables (the conformance library they share with the CLI is in
 # backends/conformance).
 if(SQUALL_TESTS)
+  add_subdirectory(support)
   add_subdirectory(conformance)
   add_subdirectory(unit)
   add_subdirectory(techniques)

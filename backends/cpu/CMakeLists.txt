@@ -46,7 +46,7 @@ if(SQUALL_TESTS)
   include(GoogleTest)
   add_executable(squall_cpu_tests test/cpu_backend_test.cpp test/images_header_test.cpp
                  ${SQUALL_TEST_SANITIZER_SOURCES})
-  target_link_libraries(squall_cpu_tests PRIVATE squall::backends squall::cpu_runtime squall::conformance
+  target_link_libraries(squall_cpu_tests PRIVATE squall::backends squall::cpu_runtime squall::conformance squall_test_support
                         squall_conformance_shaders GTest::gtest_main)
   # Labels as a directory property: gtest_discover_tests' PROPERTIES loses list values.
   set_property(DIRECTORY PROPERTY LABELS unit cpu)

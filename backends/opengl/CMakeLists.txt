@@ -22,7 +22,8 @@ if(SQUALL_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_executable(squall_opengl_tests test/winding_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
-  target_link_libraries(squall_opengl_tests PRIVATE squall::backends squall_conformance_shaders GTest::gtest_main)
+  target_link_libraries(squall_opengl_tests PRIVATE squall::backends squall_conformance_shaders squall_test_support
+                        GTest::gtest_main)
   # Labels as a directory property: gtest_discover_tests' PROPERTIES loses list values.
   set_property(DIRECTORY PROPERTY LABELS unit opengl opengl33)
   gtest_discover_tests(squall_opengl_tests TEST_PREFIX "opengl-backend.")

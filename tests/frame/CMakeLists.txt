@@ -9,7 +9,7 @@ squall_add_shader_library(squall_tint_shaders SOURCE_DIR ${CMAKE_CURRENT_SOURCE_
 add_executable(squall_frame_tests frame_test.cpp frame_graph_test.cpp rain_frame_test.cpp tint_test.cpp lighting_inputs_test.cpp
                ${SQUALL_TEST_SANITIZER_SOURCES})
 target_link_libraries(squall_frame_tests PRIVATE squall::techniques squall::backends squall_conformance
-                      squall_tint_shaders GTest::gtest_main)
+                      squall_tint_shaders squall_test_support GTest::gtest_main)
 target_compile_definitions(squall_frame_tests PRIVATE SQUALL_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/techniques/data"
                            SQUALL_FRAME_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 set_property(DIRECTORY PROPERTY LABELS frame)

@@ -3,6 +3,7 @@
 #include <squall/backends.h>
 #include <squall/techniques/frame.h>
 #include <squall/techniques/frame_graph.h>
+#include <squall/test/device.h>
 
 #include <gtest/gtest.h>
 
@@ -11,7 +12,7 @@ namespace {
 
 class FrameGraphTest : public ::testing::TestWithParam<std::string> {
  protected:
-  void SetUp() override { device_ = createDevice({.backend = GetParam()}); }
+  void SetUp() override { device_ = test::validatedDevice(GetParam()); }
   rhi::TextureDesc target(const char* name, rhi::Format f = rhi::Format::RGBA8Unorm) const {
     return {.format = f, .width = 16, .height = 16, .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget, .name = name};
   }
@@ -22,7 +23,7 @@ class FrameGraphTest : public ::testing::TestWithParam<std::string> {
       p.cmd.endRenderPass();
     };
   }
-  std::unique_ptr<rhi::Device> device_;
+  test::TestDevice device_;  // checks its validation messages when the test ends
 };
 
 TEST_P(FrameGraphTest, PassesNobodyNeedsAreCulledAndAllocateNothing) {

@@ -12,7 +12,7 @@
 #include <squall/conformance.h>
 #include <squall/techniques/frame.h>
 
-#include "frame_support.h"
+#include <squall/test/device.h>
 
 #include <gtest/gtest.h>
 
@@ -50,8 +50,7 @@ const Scene& town() {
   return scene;
 }
 
-std::unique_ptr<rhi::Device> device(const std::string& backend) { return test::validatedDevice(backend); }
-void expectNoMessages(rhi::Device& d) { test::expectNoValidationMessages(d); }
+test::TestDevice device(const std::string& backend) { return test::validatedDevice(backend); }
 
 struct Frame {
   rhi::ImageData ldr, hdr;
@@ -93,7 +92,6 @@ size_t nonFinite(const rhi::ImageData& hdr) {
 TEST_P(FrameTest, DefaultSceneRenders) {
   auto d = device(GetParam().backend);
   const Frame f = renderTown(*d, GetParam().tier);
-  expectNoMessages(*d);
   writePng(outputDir() / (GetParam().backend + "-" + GetParam().tier + ".png"), f.ldr);
 
   ASSERT_EQ(f.hdr.format, rhi::Format::RGBA16F);
@@ -140,8 +138,6 @@ TEST_P(FrameTest, AgreesWithVulkan) {
   auto ref = device("vulkan");
   auto other = device(GetParam().backend);
   const Frame a = renderTown(*ref, GetParam().tier), b = renderTown(*other, GetParam().tier);
-  expectNoMessages(*ref);
-  expectNoMessages(*other);
   // The conformance library's agreement: the output image of each (RGB, 8-bit levels of the
   // sRGB code), kLevels per channel, a budget of kBudget of the pixels; on failure it writes
   // both images and their difference.
@@ -194,7 +190,6 @@ TEST_P(FrameTest, HardCasesStayFinite) {
     const Frame f = renderTown(*d, GetParam().tier, scene, {96, 54});
     EXPECT_EQ(nonFinite(f.hdr), 0u) << k.what;
   }
-  expectNoMessages(*d);
 }
 
 // A user scene: a glTF (node hierarchy, a base-colour texture with mips) through a scene file.
@@ -203,7 +198,6 @@ TEST_P(FrameTest, GltfSceneRenders) {
   const Scene scene = loadScene(std::filesystem::path(SQUALL_TEST_DATA_DIR) / "scenes" / "hierarchy.toml");
   ASSERT_FALSE(scene.textures.empty());
   const Frame f = renderTown(*d, GetParam().tier, scene, {96, 54});
-  expectNoMessages(*d);
   EXPECT_EQ(nonFinite(f.hdr), 0u);
 }
 
@@ -223,7 +217,6 @@ TEST_P(FrameTest, HalfResolutionLightingErrorAgainstFull) {
     return r.readRadiance();
   };
   const rhi::ImageData full = radiance("full"), half = radiance("half");
-  expectNoMessages(*d);
   const conformance::Image f = conformance::decodeImage(full), h = conformance::decodeImage(half);
   double sum = 0;
   size_t big = 0, n = 0;

@@ -11,7 +11,7 @@
 #include <squall/conformance.h>
 #include <squall/techniques/frame.h>
 
-#include "frame_support.h"
+#include <squall/test/device.h>
 #include <squall/techniques/technique.h>
 
 #include <gtest/gtest.h>
@@ -65,7 +65,6 @@ TechniqueEntry constantEntry() {
 class LightingInputsTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override { device_ = test::validatedDevice(GetParam()); }
-  void TearDown() override { test::expectNoValidationMessages(*device_); }
   // The radiance with the built-in modules, and the given one before lighting (none: without).
   conformance::Image radiance(const TechniqueEntry* input) {
     std::vector<TechniqueEntry> list(builtinTechniques().begin(), builtinTechniques().end());
@@ -87,7 +86,7 @@ class LightingInputsTest : public ::testing::TestWithParam<std::string> {
     }
     return bad;
   }
-  std::unique_ptr<rhi::Device> device_;
+  test::TestDevice device_;  // checks its validation messages when the test ends
 };
 
 TEST_P(LightingInputsTest, AmbientOcclusionScalesTheSkyAmbient) {

@@ -8,7 +8,7 @@
 
 #include <algorithm>
 
-#include "frame_support.h"
+#include <squall/test/device.h>
 
 namespace squall::techniques {
 namespace {
@@ -21,7 +21,6 @@ class RainFrameTest : public ::testing::TestWithParam<std::string> {
     device_ = test::validatedDevice(GetParam());
     scene_ = defaultScene();
   }
-  void TearDown() override { test::expectNoValidationMessages(*device_); }
   static const rain::Rain* rainOf(const Renderer& r) { return r.technique<rain::Rain>("rain"); }
   bool canRain() const { return device_->caps().compute && device_->caps().storageBuffers; }
   static std::vector<std::string> scheduled(const Renderer& r) {
@@ -37,7 +36,7 @@ class RainFrameTest : public ::testing::TestWithParam<std::string> {
     sets.insert(sets.begin(), "shadow.size=1024");
     return resolveTier(frameSchema(), "next-gen", sets, caps ? *caps : device_->caps());
   }
-  std::unique_ptr<rhi::Device> device_;
+  test::TestDevice device_;  // checks its validation messages when the test ends
   Scene scene_;
 };
 

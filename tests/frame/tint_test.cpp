@@ -12,7 +12,7 @@
 #include <squall/conformance.h>
 #include <squall/techniques/frame.h>
 
-#include "frame_support.h"
+#include <squall/test/device.h>
 #include <squall/techniques/technique.h>
 
 #include <gtest/gtest.h>
@@ -86,8 +86,7 @@ std::vector<TechniqueEntry> withTint() {
 class TintTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override { device_ = test::validatedDevice(GetParam()); }
-  void TearDown() override { test::expectNoValidationMessages(*device_); }
-  std::unique_ptr<rhi::Device> device_;
+  test::TestDevice device_;  // checks its validation messages when the test ends
 };
 
 TEST_P(TintTest, AModuleAddedByATestTintsTheRadiance) {

@@ -4,7 +4,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 add_executable(squall_rain_tests rain_simulation_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
-target_link_libraries(squall_rain_tests PRIVATE squall::techniques squall::backends squall_conformance
+target_link_libraries(squall_rain_tests PRIVATE squall::techniques squall::backends squall_conformance squall_test_support
                       GTest::gtest_main)
 set_property(DIRECTORY PROPERTY LABELS rain)
 foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)

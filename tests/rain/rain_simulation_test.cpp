@@ -11,6 +11,7 @@
 //     intensity; and in every test no NaN and no drop lost from the pool.
 // The Vulkan validation layer and GL debug output are on; any message fails the test.
 #include <squall/techniques/rain.h>
+#include <squall/test/device.h>
 
 #include <gtest/gtest.h>
 #include <squall/backends.h>
@@ -42,15 +43,7 @@ constexpr double kChi2Crit15 = 37.697;   // one cell's grid: printed, not tested
 // Atlas, Srivastava & Sekhon (1973): terminal velocity of a raindrop of D mm, in m/s.
 double atlas(double mm) { return 9.65 - 10.3 * std::exp(-0.6 * mm); }
 
-std::unique_ptr<rhi::Device> device(const std::string& backend) {
-  return createDevice({.backend = backend, .validation = true});
-}
-
-void expectNoMessages(rhi::Device& d) {
-  d.waitIdle();
-  for (const auto& m : d.takeMessages())
-    if (!conformance::isAllowed(m, conformance::validationAllowList())) ADD_FAILURE() << "validation: " << m;
-}
+test::TestDevice device(const std::string& backend) { return test::validatedDevice(backend); }
 
 bool hasCompute(const rhi::Device& d) { return d.caps().compute && d.caps().storageBuffers; }
 
@@ -204,10 +197,7 @@ class RainSimulationTest : public ::testing::TestWithParam<std::string> {
     device_ = device(GetParam());
     if (!hasCompute(*device_)) GTEST_SKIP() << GetParam() << " has no compute with storage buffers";
   }
-  void TearDown() override {
-    if (device_) expectNoMessages(*device_);
-  }
-  std::unique_ptr<rhi::Device> device_;
+  test::TestDevice device_;  // checks its validation messages when the test ends
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -585,7 +575,6 @@ TEST_P(RainCapabilityTest, ADeviceWithoutComputeIsAnErrorNamingTheCapability) {
   if (hasCompute(*d)) GTEST_SKIP() << GetParam() << " has compute and storage buffers";
   expectError([&] { RainSimulation(*d, {.drops = 900}, glm::vec3(0)); },
               {d->caps().compute ? "storage buffers" : "compute"});
-  expectNoMessages(*d);
 }
 
 std::string paramName(const ::testing::TestParamInfo<std::string>& info) { return info.param + "_"; }

@@ -16,7 +16,7 @@ gtest_discover_tests(squall_unit_tests TEST_PREFIX "unit.")
 # Tests of the Device's validation and lifetimes, instantiated for every backend built in.
 
 add_executable(squall_device_tests device_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
-target_link_libraries(squall_device_tests PRIVATE squall::backends squall::rhi_backend squall_unit_shaders squall_conformance
+target_link_libraries(squall_device_tests PRIVATE squall::backends squall::rhi_backend squall_unit_shaders squall_conformance squall_test_support
                       GTest::gtest)
 foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
   gtest_discover_tests(squall_device_tests TEST_PREFIX "device." TEST_FILTER "*/${backend}"

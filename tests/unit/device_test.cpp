@@ -4,6 +4,7 @@
 #include <squall/conformance.h>
 #include <squall/rhi/backend_support.h>
 #include <squall/shaders.h>
+#include <squall/test/device.h>
 
 #include <gtest/gtest.h>
 
@@ -18,16 +19,7 @@ namespace {
 class DeviceTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    device_ = createDevice({.backend = GetParam(), .validation = true});
-    const char* require = std::getenv("SQUALL_REQUIRE_VALIDATION");
-    if (require && std::string(require) == "1" && !device_->info().validation)
-      FAIL() << "SQUALL_REQUIRE_VALIDATION=1 but the validation layer is not active on " << GetParam();
-  }
-  void TearDown() override {
-    if (!device_) return;
-    device_->waitIdle();
-    for (const auto& m : device_->takeMessages())
-      if (!conformance::isAllowed(m, conformance::validationAllowList())) ADD_FAILURE() << "validation: " << m;
+    device_ = test::validatedDevice(GetParam());
   }
   Shader shader(const char* name) {
     return device_->createShader(shaders::find(shaders::squall_unit_shaders(), name).spirv(), name);
@@ -48,7 +40,7 @@ class DeviceTest : public ::testing::TestWithParam<std::string> {
     return device_->createPipeline(ComputePipelineDesc{.compute = shader("fill.comp"), .name = "fill"});
   }
 
-  std::unique_ptr<Device> device_;
+  test::TestDevice device_;  // checks its validation messages when the test ends
 };
 
 TEST(Backends, UnknownNameListsTheBuiltInBackends) {

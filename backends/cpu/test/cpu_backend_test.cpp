@@ -6,6 +6,7 @@
 #include <squall/cpu/shader.h>
 #include <squall/rhi/device.h>
 #include <squall/shaders.h>
+#include <squall/test/device.h>
 
 #include <gtest/gtest.h>
 
@@ -22,10 +23,10 @@ SQUALL_DECLARE_SHADER_LIBRARY(squall_conformance_shaders)
 namespace squall::rhi {
 namespace {
 
-std::unique_ptr<Device> cpuDevice(uint32_t threads) {
+test::TestDevice cpuDevice(uint32_t threads) {
   const std::string n = std::to_string(threads);
   setenv("SQUALL_CPU_THREADS", n.c_str(), 1);
-  auto d = createDevice({.backend = "cpu", .validation = true});
+  auto d = test::validatedDevice("cpu");
   unsetenv("SQUALL_CPU_THREADS");
   return d;
 }
@@ -34,9 +35,12 @@ Shader shader(Device& d, const char* name) {
   return d.createShader(shaders::find(shaders::squall_conformance_shaders(), name).spirv(), name);
 }
 
-// 600 overlapping, alpha-blended, depth-tested triangles over a 200x120 target (many tiles),
-// with a second, additive pass: the order of blending per pixel is what threads could break.
-std::pair<ImageData, ImageData> renderScene(Device& d) {
+// 600 overlapping, alpha-blended triangles over a 200x120 target (many tiles), depth-tested and
+// depth-written, then a second, additive pass over the same targets with the triangles again
+// (depth test LessEqual, no writes): the order of blending and of depth writes per pixel is
+// what threads could break. `reversed` draws the triangles in the opposite order (the negative
+// control: a different order must give different bits, or the comparison could not see one).
+std::pair<ImageData, ImageData> renderScene(Device& d, bool reversed = false) {
   struct V {
     float p[4], c[4];
   };
@@ -49,6 +53,8 @@ std::pair<ImageData, ImageData> renderScene(Device& d) {
     for (int k = 0; k < 3; ++k)
       verts.push_back({{(cx + 0.4f * u(rng)) * w, (cy + 0.4f * u(rng)) * w, z * w, w}, {col[0], col[1], col[2], col[3]}});
   }
+  if (reversed)
+    for (size_t a = 0, b = verts.size() - 3; a < b; a += 3, b -= 3) std::swap_ranges(&verts[a], &verts[a] + 3, &verts[b]);
   Buffer vb = d.createBuffer({.size = verts.size() * sizeof(V), .usage = kBufferVertex, .name = "scene"}, bytesOf(verts));
   Texture color = d.createTexture({.format = Format::RGBA16F, .width = 200, .height = 120,
                                    .usage = kTextureRenderTarget | kTextureSampled, .name = "scene-color"});
@@ -57,18 +63,28 @@ std::pair<ImageData, ImageData> renderScene(Device& d) {
   const VertexLayout layout{.buffers = {{.stride = sizeof(V)}},
                             .attributes = {{.location = 0, .format = VertexFormat::Float4, .offset = 0},
                                            {.location = 1, .format = VertexFormat::Float4, .offset = 16}}};
-  BlendState alpha{.enabled = true, .srcColor = BlendFactor::SrcAlpha, .dstColor = BlendFactor::OneMinusSrcAlpha};
-  Pipeline p = d.createPipeline(GraphicsPipelineDesc{
-      .vertex = shader(d, "pos_color.vert"),
-      .fragment = shader(d, "color.frag"),
-      .vertexLayout = layout,
-      .colorTargets = {{.format = Format::RGBA16F, .blend = alpha}},
-      .depth = {.format = Format::D32F, .test = true, .write = false, .compare = CompareOp::Less},
-      .name = "scene"});
+  const BlendState alpha{.enabled = true, .srcColor = BlendFactor::SrcAlpha, .dstColor = BlendFactor::OneMinusSrcAlpha};
+  const BlendState additive{.enabled = true, .srcColor = BlendFactor::One, .dstColor = BlendFactor::One};
+  auto pipeline = [&](const BlendState& blend, bool write, CompareOp compare, const char* name) {
+    return d.createPipeline(GraphicsPipelineDesc{.vertex = shader(d, "pos_color.vert"),
+                                                 .fragment = shader(d, "color.frag"),
+                                                 .vertexLayout = layout,
+                                                 .colorTargets = {{.format = Format::RGBA16F, .blend = blend}},
+                                                 .depth = {.format = Format::D32F, .test = true, .write = write, .compare = compare},
+                                                 .name = name});
+  };
+  const Pipeline blended = pipeline(alpha, true, CompareOp::Less, "scene-blended");
+  const Pipeline added = pipeline(additive, false, CompareOp::LessEqual, "scene-additive");
   CommandList cmd = d.commands("scene");
-  cmd.beginRenderPass({.name = "scene", .colors = {{.texture = color, .clear = {0.1f, 0.2f, 0.3f, 1}}},
+  cmd.beginRenderPass({.name = "blended", .colors = {{.texture = color, .clear = {0.1f, 0.2f, 0.3f, 1}}},
                        .depth = {.texture = depth, .clear = 0.9f}});
-  cmd.setPipeline(p);
+  cmd.setPipeline(blended);
+  cmd.setVertexBuffer(0, vb);
+  cmd.draw(uint32_t(verts.size()));
+  cmd.endRenderPass();
+  cmd.beginRenderPass({.name = "additive", .colors = {{.texture = color, .load = LoadOp::Load}},
+                       .depth = {.texture = depth, .load = LoadOp::Load}});
+  cmd.setPipeline(added);
   cmd.setVertexBuffer(0, vb);
   cmd.draw(uint32_t(verts.size()));
   cmd.endRenderPass();
@@ -76,37 +92,56 @@ std::pair<ImageData, ImageData> renderScene(Device& d) {
   return {d.readTexture(color), d.readTexture(depth)};
 }
 
+// The depth buffer's texels nearer than the 0.9 it was cleared to (the triangles wrote it).
+size_t writtenDepth(const ImageData& depth) {
+  size_t n = 0;
+  for (size_t i = 0; i + 4 <= depth.bytes.size(); i += 4) {
+    float z;
+    std::memcpy(&z, &depth.bytes[i], 4);
+    n += z < 0.9f;
+  }
+  return n;
+}
+
 TEST(CpuBackend, RendersTheSameBitsForAnyThreadCount) {
   auto one = cpuDevice(1);
   const auto reference = renderScene(*one);
+  // What is compared is not trivially equal: depth was written over much of the target, and
+  // the opposite draw order gives other colours and other depths.
+  EXPECT_GT(writtenDepth(reference.second), 200u * 120 / 2);
+  const auto reversed = renderScene(*one, true);
+  EXPECT_NE(reference.first.bytes, reversed.first.bytes) << "the draw order changes nothing: the test could not see a thread-order bug";
   for (uint32_t threads : {2u, 3u, 8u}) {
     auto many = cpuDevice(threads);
     const auto other = renderScene(*many);
     EXPECT_EQ(reference.first.bytes, other.first.bytes) << "colour differs with " << threads << " threads";
     EXPECT_EQ(reference.second.bytes, other.second.bytes) << "depth differs with " << threads << " threads";
-    EXPECT_TRUE(many->takeMessages().empty());
   }
-  EXPECT_TRUE(one->takeMessages().empty());
 }
 
-// Every conformance case, on 1 and 4 threads: every output bit-identical. Excluded: the
-// atomic append (its values land in the order the atomics ran: documented as the one
-// thread-order dependence) and timestamps (time).
+// Every conformance case, on 1 and 4 threads: each passes on both, and every output is
+// bit-identical. Excluded: the atomic append (its values land in the order the atomics ran:
+// documented as the one thread-order dependence) and timestamps (time).
 TEST(CpuBackend, ConformanceOutputsAreTheSameForAnyThreadCount) {
   auto one = cpuDevice(1);
   auto four = cpuDevice(4);
   const std::set<std::string> orderDependent = {"compute_atomic_append", "timestamps_monotonic"};
+  size_t compared = 0;
   for (const auto& c : conformance::cases()) {
     if (orderDependent.count(c.name)) continue;
     const auto a = conformance::runCase(c, *one, {});
     const auto b = conformance::runCase(c, *four, {});
-    ASSERT_EQ(a.status, b.status) << c.name;
+    if (a.status == conformance::Status::Skipped && b.status == conformance::Status::Skipped) continue;  // the device lacks a feature
+    ASSERT_EQ(a.status, conformance::Status::Passed) << c.name << " on 1 thread: " << a.message;
+    ASSERT_EQ(b.status, conformance::Status::Passed) << c.name << " on 4 threads: " << b.message;
     ASSERT_EQ(a.outputs.size(), b.outputs.size()) << c.name;
     for (size_t i = 0; i < a.outputs.size(); ++i) {
       EXPECT_EQ(a.outputs[i].image.bytes, b.outputs[i].image.bytes) << c.name << ": " << a.outputs[i].what;
       EXPECT_EQ(a.outputs[i].bytes, b.outputs[i].bytes) << c.name << ": " << a.outputs[i].what;
+      compared += !a.outputs[i].image.bytes.empty() || !a.outputs[i].bytes.empty();
     }
   }
+  EXPECT_GT(compared, 50u) << "too few outputs kept to compare";
 }
 
 // An index past the end of a storage buffer: the write is discarded (the buffer's neighbours

@@ -4,6 +4,7 @@
 #include <squall/backends.h>
 #include <squall/rhi/device.h>
 #include <squall/shaders.h>
+#include <squall/test/device.h>
 
 #include <gtest/gtest.h>
 
@@ -16,11 +17,7 @@ namespace {
 
 class GLConventions : public ::testing::TestWithParam<std::string> {
  protected:
-  void SetUp() override { device_ = createDevice({.backend = GetParam(), .validation = true}); }
-  void TearDown() override {
-    device_->waitIdle();
-    for (const auto& m : device_->takeMessages()) ADD_FAILURE() << "debug output: " << m;
-  }
+  void SetUp() override { device_ = test::validatedDevice(GetParam()); }
   Shader shader(const char* name) {
     return device_->createShader(shaders::find(shaders::squall_conformance_shaders(), name).spirv(), name);
   }
@@ -64,7 +61,7 @@ class GLConventions : public ::testing::TestWithParam<std::string> {
   }
   static bool drawn(const ImageData& img, uint32_t x, uint32_t y) { return uint8_t(*img.texel(x, y)) == 255; }
 
-  std::unique_ptr<Device> device_;
+  test::TestDevice device_;  // checks its debug output when the test ends
 };
 
 // Framebuffer coordinates (row 0 first): (0,0), (0,8), (8,0). Vulkan's signed area
