@@ -25,11 +25,26 @@ TEST(Sky, EquinoxSunriseIsDueEastAtSix) {
   EXPECT_NEAR(s.sunDirection.x, 1.0f, 0.01f);
 }
 
-// Summer solstice at the tropic of Cancer: the sun is at the zenith at noon.
+// Rayleigh optical depth of the whole standard atmosphere at sea level, the fit of Hansen & Travis
+// (1974, "Light scattering in planetary atmospheres", Space Sci. Rev. 16), as surveyed by
+// Bodhaine et al. (1999, "On Rayleigh optical depth calculations", J. Atmos. Oceanic Technol. 16):
+// tau(lambda) = 0.008569 lambda^-4 (1 + 0.0113 lambda^-2 + 0.00013 lambda^-4), lambda in um.
+// (An independent source: the sky takes its optical depths from Bruneton & Neyret's scattering
+// coefficients times an 8 km scale height.)
+double rayleighDepth(double um) {
+  const double l2 = 1 / (um * um);
+  return 0.008569 * l2 * l2 * (1 + 0.0113 * l2 + 0.00013 * l2 * l2);
+}
+
+// Summer solstice at the tropic of Cancer: the sun is at the zenith at noon, and its light
+// crosses one air mass, so blue over red is exp(-(tau_blue - tau_red)) (aerosol extinction is
+// grey and cancels), with the channels at 440 and 680 nm: 0.817. The two published models
+// differ by 0.013 in this ratio (the sky's coefficients give 0.804); 0.02 allows either, and
+// fails blue extinguished like red (1.0), or at twice the rate (0.67), or two air masses (0.67).
 TEST(Sky, SolsticeZenithAtTropic) {
   const auto s = sunSky(12.0f, 23.44f, 172);
   EXPECT_NEAR(s.sunElevationDegrees, 90.0f, 0.3f);
-  EXPECT_NEAR(s.sunIlluminance.b / s.sunIlluminance.r, std::exp(-(0.265f - 0.0464f)), 0.02f);
+  EXPECT_NEAR(s.sunIlluminance.b / s.sunIlluminance.r, std::exp(-(rayleighDepth(0.44) - rayleighDepth(0.68))), 0.02);
 }
 
 TEST(Sky, LowSunIsRedderAndDimmerThanHighSun) {

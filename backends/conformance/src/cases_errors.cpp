@@ -94,7 +94,9 @@ Result errorMissingBinding(Context& ctx) {
         cmd.endRenderPass();
         ctx.submitAndWait(std::move(cmd));
       },
-      {"tex"}, "a draw with the pipeline's texture 'tex' unbound");
+      // The binding by its quoted name (a bare "tex" would match any message saying "texture"),
+      // and the pipeline's.
+      {"'tex'", "'conformance-unbound'"}, "a draw with the pipeline's texture 'tex' unbound");
   return ctx.result();
 }
 
