@@ -41,14 +41,44 @@ uint64_t fnv1a(const void* data, size_t size, uint64_t h = 0xcbf29ce484222325ull
   return h;
 }
 
-uint64_t sceneHash(const Scene& s) {
+template <class T>
+uint64_t fnv1a(const T& value, uint64_t h) {
+  static_assert(std::has_unique_object_representations_v<T> || std::is_floating_point_v<T> ||
+                    std::is_same_v<T, glm::mat4> || std::is_same_v<T, glm::vec2> || std::is_same_v<T, glm::vec3> ||
+                    std::is_same_v<T, glm::vec4>,
+                "hashed by its bytes: no padding");
+  return fnv1a(&value, sizeof value, h);
+}
+
+// What a scene file's geometry brings, field by field (no padding bytes): meshes, instances,
+// materials and textures.
+uint64_t geometryHash(const Scene& s) {
   uint64_t h = 0xcbf29ce484222325ull;
   for (const Mesh& m : s.meshes) {
     h = fnv1a(m.vertices.data(), m.vertices.size() * sizeof(Vertex), h);
     h = fnv1a(m.indices.data(), m.indices.size() * sizeof(uint32_t), h);
+    h = fnv1a(m.material, h);
   }
-  for (const Instance& i : s.instances) h = fnv1a(&i.transform, sizeof i.transform, h);
+  for (const Instance& i : s.instances) h = fnv1a(i.transform, fnv1a(i.mesh, h));
+  for (const Material& m : s.materials) {
+    h = fnv1a(m.name.data(), m.name.size(), h);
+    h = fnv1a(m.baseColor, fnv1a(m.roughness, fnv1a(m.metallic, h)));
+    h = fnv1a(m.baseColorTexture, fnv1a(m.metallicRoughnessTexture, fnv1a(uint8_t(m.water), h)));
+  }
+  for (const SceneTexture& t : s.textures)
+    h = fnv1a(t.rgba8.data(), t.rgba8.size(), fnv1a(t.width, fnv1a(t.height, fnv1a(uint8_t(t.srgb), h))));
   return h;
+}
+
+// Everything a frame sees of a scene: its geometry, camera, time of day and weather (not its
+// name or source).
+uint64_t sceneHash(const Scene& s) {
+  uint64_t h = geometryHash(s);
+  const Camera& c = s.camera;
+  h = fnv1a(c.position, fnv1a(c.target, fnv1a(c.fovYDegrees, fnv1a(c.nearPlane, fnv1a(c.farPlane, h)))));
+  h = fnv1a(s.timeOfDay, fnv1a(s.latitudeDegrees, fnv1a(s.dayOfYear, h)));
+  const Weather& w = s.weather;
+  return fnv1a(w.rain, fnv1a(w.dropDiameterMinMm, fnv1a(w.dropDiameterMaxMm, fnv1a(w.wind, fnv1a(w.wetness, h)))));
 }
 
 struct Triangle {
@@ -116,8 +146,32 @@ TEST(DefaultScene, IsDeterministic) {
   ASSERT_EQ(a.instances.size(), b.instances.size());
   EXPECT_EQ(sceneHash(a), sceneHash(b));
   EXPECT_EQ(0, std::memcmp(&a.camera, &b.camera, sizeof(Camera)));
-  RecordProperty("vertex_hash", std::to_string(sceneHash(a)));
   std::printf("default scene hash %016llx\n", static_cast<unsigned long long>(sceneHash(a)));
+}
+
+// "The same bytes on every machine": the built-in town's hash, pinned. A change to the scene
+// generator changes it: update the constant deliberately, in the commit that changes the scene.
+TEST(DefaultScene, HashIsPinned) {
+  EXPECT_EQ(sceneHash(town()), 0x272cc1b48b3864fdull) << std::hex << "the built-in scene changed: 0x" << sceneHash(town());
+}
+
+// The hash sees a one-ulp change of one vertex, a material's colour, the camera and the weather
+// (the negative control of the pin: a hash that missed them would pin nothing).
+TEST(DefaultScene, HashSeesEveryPartOfTheScene) {
+  const uint64_t pinned = sceneHash(town());
+  auto changed = [&](auto&& edit) {
+    Scene s = town();
+    edit(s);
+    return sceneHash(s) != pinned;
+  };
+  EXPECT_TRUE(changed([](Scene& s) { s.meshes[3].vertices[7].position.x = std::nextafter(s.meshes[3].vertices[7].position.x, 1e9f); }));
+  EXPECT_TRUE(changed([](Scene& s) { s.meshes.back().indices[0] ^= 1; }));
+  EXPECT_TRUE(changed([](Scene& s) { s.instances[5].transform[3].y += 0.001f; }));
+  EXPECT_TRUE(changed([](Scene& s) { s.materials[0].baseColor.g *= 0.99f; }));
+  EXPECT_TRUE(changed([](Scene& s) { s.camera.fovYDegrees += 1; }));
+  EXPECT_TRUE(changed([](Scene& s) { s.weather.rain = 0.5f; }));
+  EXPECT_TRUE(changed([](Scene& s) { s.timeOfDay += 0.5f; }));
+  EXPECT_FALSE(changed([](Scene& s) { s.name = "renamed"; }));  // names are not what a frame sees
 }
 
 TEST(DefaultScene, SizeAndBudget) {
@@ -448,7 +502,7 @@ TEST(SceneFile, HarbourSetsTimeCameraAndWeather) {
   const Scene s = loadScene(kData / "harbour.toml");
   EXPECT_EQ(s.name, "harbour");
   EXPECT_EQ(s.source, (kData / "harbour.toml").string());
-  EXPECT_EQ(sceneHash(s), sceneHash(town()));  // the built-in town
+  EXPECT_EQ(geometryHash(s), geometryHash(town()));  // the built-in town
   EXPECT_FLOAT_EQ(s.timeOfDay, 17.5f);
   EXPECT_FLOAT_EQ(s.latitudeDegrees, 25);
   EXPECT_EQ(s.dayOfYear, 172);
