@@ -82,3 +82,14 @@ if(SQUALL_OPENGL)
   squall_cli_test(tiers_show_fallback zero "rain.draw +geometry-shader +fallback +device lacks storageBuffers"
                   ARGS tiers show next-gen --backend opengl33)
 endif()
+
+# What the render tests wrote, read back: size, storage, and the same pixels as the frame
+# rendered in the test through the library (written_images_test.cpp).
+set_tests_properties(cli.render_png cli.render_exr cli.render_default_output PROPERTIES FIXTURES_SETUP cli_images)
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_executable(squall_cli_image_tests written_images_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
+target_link_libraries(squall_cli_image_tests PRIVATE squall::techniques squall_test_support GTest::gtest_main)
+target_compile_definitions(squall_cli_image_tests PRIVATE SQUALL_CLI_OUT_DIR="${out}")
+gtest_discover_tests(squall_cli_image_tests TEST_PREFIX "cli." PROPERTIES LABELS cli FIXTURES_REQUIRED cli_images
+                     DISCOVERY_TIMEOUT 60)

@@ -133,6 +133,18 @@ std::filesystem::path defaultOutputDir();
 std::string writeImageFile(const std::filesystem::path& path, uint32_t width, uint32_t height, uint32_t channels,
                            const float* pixels);
 
+// What readImageFile found in a file: its pixels (PNG: the 8-bit codes / 255, as stored, not
+// linearised; EXR: the values) and how they were stored ("png 8-bit", "exr float32",
+// "exr half"...; EXR channels in the order Y, or R, G, B, A).
+struct ImageFile {
+  Image pixels;
+  std::string storage;
+};
+// Reads a .png or .exr (the inverse of writeImageFile, for tests that check what was written).
+// Throws squall::Error naming the file and what is wrong (missing, unreadable, mixed EXR channel
+// types, channels other than Y/RGB/RGBA).
+ImageFile readImageFile(const std::filesystem::path& path);
+
 // ---------------------------------------------------------------------------------------------
 // Agreement between backends: the outputs of one case on two backends compared with each other
 // directly (not through the maths), e.g. OpenGL against Vulkan.
