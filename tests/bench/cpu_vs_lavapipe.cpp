@@ -168,7 +168,59 @@ struct Workloads {
     }
     device->wait(device->submit(std::move(cmd)));
   }
+
+  // What the workload wrote: its colour target, or the compute pass's image.
+  rhi::ImageData output(const std::string& workload) { return device->readTexture(workload == "compute" ? storage : color); }
 };
+
+// Before anything is timed, both devices must have drawn the same picture: the channels (RGBA8)
+// that differ by more than 2 levels, and the largest difference. The budget, 0.1% of the
+// channels, is above what the two rasterizers differ by on triangle edges and in the shaders'
+// rounding (printed at every run; measured here: none for fullscreen and compute, largest
+// difference 1; 157 and 397 of 3.7 million channels for small_tris and gs_sprites, edge pixels
+// of the quads and sprites), and far below what a missing pass or a wrong shader changes (most
+// of the image).
+struct Agreement {
+  size_t beyond = 0, channels = 0;
+  int largest = 0;
+  bool ok() const { return beyond * 1000 <= channels; }
+};
+Agreement compare(const rhi::ImageData& a, const rhi::ImageData& b) {
+  Agreement r;
+  r.channels = a.bytes.size();
+  if (a.bytes.size() != b.bytes.size()) return {.beyond = r.channels, .channels = r.channels, .largest = 255};
+  for (size_t i = 0; i < a.bytes.size(); ++i) {
+    const int d = std::abs(int(uint8_t(a.bytes[i])) - int(uint8_t(b.bytes[i])));
+    r.largest = std::max(r.largest, d);
+    r.beyond += d > 2;
+  }
+  return r;
+}
+
+Workloads& workloads(const std::string& backend);
+
+// Runs each workload once on both devices and compares what they wrote; false (and a line
+// naming the workload) when they disagree, so a broken side is never timed.
+bool outputsAgree(const std::vector<const char*>& names) {
+  bool all = true;
+  for (const char* w : names) {
+    Workloads &cpu = workloads("cpu"), &lavapipe = workloads("vulkan");
+    cpu.run(w);
+    lavapipe.run(w);
+    const Agreement a = compare(cpu.output(w), lavapipe.output(w));
+    std::printf("%-13s cpu and lavapipe outputs: %zu of %zu channels differ by more than 2 levels, largest %d: %s\n", w,
+                a.beyond, a.channels, a.largest, a.ok() ? "agree" : "DISAGREE");
+    all = all && a.ok();
+  }
+  // The check's own negative control: an image against its inversion must disagree.
+  rhi::ImageData inverted = workloads("cpu").output("fullscreen");
+  for (auto& byte : inverted.bytes) byte = std::byte(255 - uint8_t(byte));
+  if (compare(workloads("cpu").output("fullscreen"), inverted).ok()) {
+    std::printf("the agreement check accepts an inverted image: it checks nothing\n");
+    return false;
+  }
+  return all;
+}
 
 Workloads& workloads(const std::string& backend) {
   static std::map<std::string, std::unique_ptr<Workloads>> all;
@@ -225,7 +277,9 @@ int main(int argc, char** argv) {
   setenv("SQUALL_CPU_THREADS", threads.c_str(), 1);
   setenv("LP_NUM_THREADS", threads.c_str(), 1);
   benchmark::AddCustomContext("threads (cpu backend and llvmpipe)", threads);
-  for (const char* w : {"fullscreen", "compute", "small_tris", "gs_sprites"})
+  const std::vector<const char*> names = {"fullscreen", "compute", "small_tris", "gs_sprites"};
+  if (!outputsAgree(names)) return 1;
+  for (const char* w : names)
     for (const char* b : {"cpu", "vulkan"})
       benchmark::RegisterBenchmark((std::string(w) + "/" + b).c_str(), runWorkload, std::string(b), std::string(w))
           ->Unit(benchmark::kMillisecond)

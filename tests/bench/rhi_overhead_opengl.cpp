@@ -176,16 +176,27 @@ struct RawSide {
     gl.BindBuffer(GL_COPY_WRITE_BUFFER, pushRing);
     gl.BufferData(GL_COPY_WRITE_BUFFER, kPushRingSize, nullptr, GL_STREAM_DRAW);
     check("setup");
-    // The raw path does the work: one dispatch per counter adds 1 to each.
-    dispatches(kCounters);
-    uint32_t values[kCounters] = {};
-    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, counters);
-    gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof values, values);
-    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
-    for (uint32_t v : values)
-      if (v != 1) throw std::runtime_error("raw dispatches: a counter is " + std::to_string(v) + ", not 1");
     draws(1, true);
     check("self-check");
+  }
+
+  // One dispatch per counter (each adds 1): the counters' growth, for checkSameCounters.
+  std::vector<uint32_t> countersAfterOneRound() {
+    auto read = [&] {
+      std::vector<uint32_t> v(kCounters);
+      gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, counters);
+      gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, kCounters * 4, v.data());
+      gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
+      return v;
+    };
+    backends::opengl::makeCurrent(device);
+    const std::vector<uint32_t> before = read();
+    dispatches(kCounters);
+    gl.MemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    std::vector<uint32_t> after = read();
+    check("counters");
+    for (uint32_t i = 0; i < kCounters; ++i) after[i] -= before[i];
+    return after;
   }
 
   ~RawSide() {
@@ -263,6 +274,7 @@ struct RawSide {
 struct Sides {
   RhiSide rhi{"opengl"};
   RawSide raw{*rhi.device};
+  Sides() { checkSameCounters(rhi.countersAfterOneRound(), raw.countersAfterOneRound()); }
 };
 Sides* g = nullptr;
 

@@ -363,6 +363,32 @@ struct RawSide {
     endRendering(cmd);
   }
 
+  // One dispatch per counter, read back through a mapping of the buffer's memory (host-visible
+  // on lavapipe; a device-local-only type would need a staging copy, and is refused).
+  std::vector<uint32_t> countersAfterOneRound() {
+    const uint32_t type = memoryType(~0u);
+    if (!(memProps.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT))
+      throw std::runtime_error("raw side: the counters' memory is not host-visible; cannot check them");
+    auto read = [&] {
+      std::vector<uint32_t> v(kCounters);
+      void* p = nullptr;
+      vk(vkMapMemory(h.device, bufferMemory, 0, kCounters * 4, 0, &p), "vkMapMemory");
+      VkMappedMemoryRange range{.sType = VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, .memory = bufferMemory, .size = VK_WHOLE_SIZE};
+      vkInvalidateMappedMemoryRanges(h.device, 1, &range);
+      std::memcpy(v.data(), p, kCounters * 4);
+      vkUnmapMemory(h.device, bufferMemory);
+      return v;
+    };
+    const std::vector<uint32_t> before = read();
+    recordDispatches(kCounters);
+    memoryBarrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                  VK_ACCESS_HOST_READ_BIT);
+    submitAndWait();
+    std::vector<uint32_t> after = read();
+    for (uint32_t i = 0; i < kCounters; ++i) after[i] -= before[i];
+    return after;
+  }
+
   void recordDispatches(int64_t n) {
     begin();
     // Previous iteration's writes -> this one's reads and writes.
@@ -386,6 +412,7 @@ struct RawSide {
 struct Sides {
   RhiSide rhi{"vulkan"};
   RawSide raw{*rhi.device};
+  Sides() { checkSameCounters(rhi.countersAfterOneRound(), raw.countersAfterOneRound()); }
 };
 Sides* g = nullptr;
 

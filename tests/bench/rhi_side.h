@@ -7,8 +7,12 @@
 #include <squall/shaders.h>
 
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 SQUALL_DECLARE_SHADER_LIBRARY(squall_bench_shaders)
 
@@ -50,6 +54,19 @@ struct RhiSide {
     return cmd;
   }
 
+  // The counters after one dispatch per counter, each adding 1 (what the raw side must match
+  // before either is timed: checkSameCounters below).
+  std::vector<uint32_t> countersAfterOneRound() {
+    const std::vector<std::byte> before = device->readBuffer(counters);
+    device->wait(device->submit(recordDispatches(kCounters)));
+    const std::vector<std::byte> after = device->readBuffer(counters);
+    std::vector<uint32_t> a(kCounters), b(kCounters);
+    std::memcpy(a.data(), before.data(), kCounters * 4);
+    std::memcpy(b.data(), after.data(), kCounters * 4);
+    for (uint32_t i = 0; i < kCounters; ++i) b[i] -= a[i];
+    return b;
+  }
+
   rhi::CommandList recordDispatches(int64_t n) {
     rhi::CommandList cmd = device->commands("dispatches");
     cmd.setPipeline(touch);
@@ -62,5 +79,16 @@ struct RhiSide {
     return cmd;
   }
 };
+
+// Both sides did the same work before anything is timed: one round of dispatches added 1 to
+// every counter on each (a side that skipped its dispatches, or ran them on the wrong buffer,
+// would be timed doing nothing). Throws naming the side and the counter.
+inline void checkSameCounters(const std::vector<uint32_t>& rhiDelta, const std::vector<uint32_t>& rawDelta) {
+  for (uint32_t i = 0; i < kCounters; ++i)
+    if (rhiDelta.at(i) != 1 || rawDelta.at(i) != 1)
+      throw std::runtime_error("the sides disagree before timing: counter " + std::to_string(i) + " grew by " +
+                               std::to_string(rhiDelta[i]) + " through the rhi and " + std::to_string(rawDelta[i]) +
+                               " through the raw API, not 1");
+}
 
 }  // namespace squall::bench
