@@ -146,6 +146,8 @@ case "$mode" in
     rm -f build/ctest.log build/ctest.log.part
     stage build build build
     stage tests ctest_stage build --timeout 600
+    # No label may silently lose tests (a discovery filter matching nothing, a backend not built).
+    stage test-counts tests/test_counts.sh build
     # ASan/UBSan at -O1 (the ASan documentation's advice for reasonable speed) with line tables
     # only (-g1: file and line in reports, less debug information to compile and link), every test
     # but the cpu backend's next-gen frames (README, "Tests and CI", says why).
@@ -168,11 +170,12 @@ case "$mode" in
     # their accesses without the synchronization around them and reports races inside the driver
     # that squall can neither confirm nor fix. Any report fails its test (halt_on_error), and
     # none is suppressed. Only the executables of the tests it runs are built. The frame tests
-    # (label frame) are left out here: each takes minutes under TSan on two cores and runs the
-    # code paths the conformance, device and rain tests already cover.
+    # (label frame) are left out here: each takes minutes under TSan on two cores; TSan sees
+    # whole frames through `squall render` on cpu instead, a small frame and two rain frames
+    # (tests/cli, labels cli and cpu).
     stage tsan-build build build-tsan -DSQUALL_SANITIZE=thread -DSQUALL_CPU=ON -DSQUALL_VULKAN=OFF -DSQUALL_OPENGL=OFF \
       -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
-      -- squall_conformance_tests squall_device_tests squall_cpu_tests squall_rain_tests
+      -- squall_conformance_tests squall_device_tests squall_cpu_tests squall_rain_tests squall
     TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
       stage tsan-tests ctest_stage build-tsan -L cpu -LE frame --timeout 900
     ;;

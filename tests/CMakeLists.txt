@@ -9,6 +9,12 @@ if(SQUALL_TESTS)
   add_subdirectory(rain)
   add_subdirectory(toolchain)
   add_subdirectory(cli)
+  # The per-label test-count floor (tests/test_counts.sh, run by build.sh after the normal
+  # stage) fails on a drop: here, on a copy of the floors raised by 1000, it must fail, naming
+  # a label.
+  add_test(NAME tests.test_counts_catch_a_drop
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_counts_catch_a_drop.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(tests.test_counts_catch_a_drop PROPERTIES LABELS unit)
 endif()
 if(SQUALL_BENCH)
   add_subdirectory(bench)

@@ -70,6 +70,16 @@ squall_cli_test(render_rain zero "rain.png: scene \"harbour town\""
                 ARGS render --size 160x90 --rain 0.7 --frames 3 --out ${out}/rain.png)
 squall_cli_test(render_rain_out_of_range nonzero "--rain 2 is outside \\[0, 1\\]"
                 ARGS render --rain 2 --out ${out}/rain2.png ABSENT ${out}/rain2.png)
+# A small frame and a rain frame on the cpu backend (label cpu as well): the TSan stage's frames
+# (build.sh), with its worker pool, parallel tiles and the rain's compute under ThreadSanitizer.
+# 512^2 shadow cascades instead of next-gen's 4096^2 keep them to seconds under TSan.
+if(SQUALL_CPU)
+  squall_cli_test(render_cpu_frame zero "cpu-frame.png: scene \"harbour town\" at 10.00 h, tier next-gen, cpu"
+                  ARGS render --backend cpu --size 96x54 --set shadow.size=512 --out ${out}/cpu-frame.png)
+  squall_cli_test(render_cpu_rain_frames zero "cpu-rain.png: scene \"harbour town\".*, 2 frames"
+                  ARGS render --backend cpu --size 96x54 --rain 1 --frames 2 --set shadow.size=512 --out ${out}/cpu-rain.png)
+  set_tests_properties(cli.render_cpu_frame cli.render_cpu_rain_frames PROPERTIES LABELS "cli;cpu")
+endif()
 if(SQUALL_VULKAN)
   squall_cli_test(bench_rain_draw zero "vulkan +9000 +[0-9.]+ +[0-9.]+ +[0-9.]+"
                   ARGS bench --backend vulkan --rain-draw 9000 --frames 1 --size 64x36)
