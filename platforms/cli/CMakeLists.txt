@@ -1,8 +1,8 @@
-# The `squall` command line: render, bench, tiers, devices, conformance. The application on top
+# The `squall` command line: render, bench, report, tiers, devices, conformance. The application on top
 # of the backends, the techniques and the conformance library.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json REQUIRED)
-add_executable(squall main.cpp devices.cpp conformance_table.cpp render.cpp tiers.cpp bench.cpp frame_io.cpp
+add_executable(squall main.cpp devices.cpp conformance_table.cpp render.cpp tiers.cpp bench.cpp report.cpp frame_io.cpp
                ${SQUALL_TEST_SANITIZER_SOURCES})
 target_link_libraries(squall PRIVATE squall::backends squall::techniques squall::conformance CLI11::CLI11
                       nlohmann_json::nlohmann_json)

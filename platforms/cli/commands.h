@@ -41,4 +41,14 @@ struct BenchArgs {
 };
 int bench(const BenchArgs& args);
 
+struct ReportArgs {
+  std::vector<std::string> backends;  // empty: all built in
+  std::string scene;                  // empty: the built-in town
+  std::string size = "160x90";
+  std::vector<std::string> sweeps;    // empty: every sweep the modules declare
+  std::string out;
+  int frames = 3;
+};
+int report(const ReportArgs& args);
+
 }  // namespace squall::cli

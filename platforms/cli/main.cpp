@@ -60,6 +60,15 @@ int main(int argc, char** argv) {
                     "Instead: the rain draw by geometry shader against manual instancing at these drop counts")
       ->delimiter(',');
 
+  squall::cli::ReportArgs rep;
+  auto* report = app.add_subcommand("report", "Speed against error: every tier trade-off's sweep against its ground truth");
+  report->add_option("--backend", rep.backends, "Backends to measure (repeatable; default: every one built in)");
+  report->add_option("--scene", rep.scene, "A scene file or glTF (default: the built-in town)");
+  report->add_option("--size", rep.size, "WIDTHxHEIGHT")->capture_default_str();
+  report->add_option("--sweep", rep.sweeps, "Sweeps to run (repeatable; default: all)");
+  report->add_option("--frames", rep.frames, "Frames timed per point (after one warm-up frame)")->capture_default_str();
+  report->add_option("--out", rep.out, "Folder for report.json, the plots and index.html")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*devices) return squall::cli::devices();
@@ -68,6 +77,7 @@ int main(int argc, char** argv) {
     if (*show) return squall::cli::tiersShow(tierName, backend, platform, tierSets);
     if (*tiers) return squall::cli::tiers();
     if (*bench) return squall::cli::bench(b);
+    if (*report) return squall::cli::report(rep);
   } catch (const std::exception& e) {
     std::cerr << "squall: error: " << e.what() << "\n";
     return 1;

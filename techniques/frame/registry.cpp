@@ -16,6 +16,24 @@ std::span<const TechniqueEntry> builtinTechniques() {
   return list;
 }
 
+std::vector<Sweep> builtinSweeps() {
+  std::vector<Sweep> all;
+  for (const TechniqueEntry& e : builtinTechniques())
+    if (e.sweeps)
+      for (Sweep& s : e.sweeps()) all.push_back(std::move(s));
+  // The frame's own: the cpu backend's worker threads. Its determinism guarantee is that any
+  // count renders the same bits, so the error must be 0 (Exact): time against threads.
+  all.push_back({.name = "cpu.threads",
+                 .description = "the cpu backend's worker threads (SQUALL_CPU_THREADS)",
+                 .baseTier = "current-gen",
+                 .points = {{.label = "2", .cpuThreads = 2}, {.label = "4", .cpuThreads = 4}},
+                 .truth = {.label = "1", .cpuThreads = 1},
+                 .truthNote = "one thread: the same bits are required at every count",
+                 .compare = SweepCompare::Exact,
+                 .backends = {"cpu"}});
+  return all;
+}
+
 TierSchema techniqueSchema(std::span<const TechniqueEntry> techniques) {
   TierSchema s;
   for (const TechniqueEntry& e : techniques) e.declareKeys(s);

@@ -174,8 +174,21 @@ std::unique_ptr<Technique> create(FrameContext& ctx, const Scene&, std::vector<s
   return std::make_unique<Lighting>(ctx, ctx.tier.getEnum("lighting", "resolution") == "half");
 }
 
+// Half-resolution lighting (current-gen) against full (next-gen): the cost of the lighting,
+// its depth downsample and its depth-aware upsample, against the full-resolution radiance.
+std::vector<Sweep> sweeps() {
+  return {{.name = "lighting.resolution",
+           .description = "deferred lighting at half resolution, upsampled depth-aware, against full resolution",
+           .baseTier = "current-gen",
+           .points = {{.label = "half", .sets = {"lighting.resolution=half"}}},
+           .truth = {.label = "full", .sets = {"lighting.resolution=full"}},
+           .truthNote = "the same lighting at full resolution (next-gen's setting): exact for this "
+                        "comparison, no error of its own",
+           .passes = {"depth_downsample", "lighting", "lighting_upsample"}}};
+}
+
 }  // namespace
 
-TechniqueEntry entry() { return {.name = "lighting", .declareKeys = declareKeys, .create = create}; }
+TechniqueEntry entry() { return {.name = "lighting", .declareKeys = declareKeys, .create = create, .sweeps = sweeps}; }
 
 }  // namespace squall::techniques::lighting

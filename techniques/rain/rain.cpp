@@ -229,8 +229,23 @@ std::unique_ptr<Technique> create(FrameContext& ctx, const Scene& scene, std::ve
   return std::make_unique<RainModule>(ctx, rs, ctx.tier.getEnum("rain", "draw"));
 }
 
+// The two draw paths at equal drop counts: time only (they draw the same drops; their pictures
+// are compared by the rain frame tests).
+std::vector<Sweep> sweeps() {
+  return {{.name = "rain.draw",
+           .description = "rain drawn by a geometry shader against indexed manual instancing, 100000 drops",
+           .baseTier = "next-gen",
+           .points = {{.label = "geometry-shader", .sets = {"rain.draw=geometry-shader", "rain.max_drops=100000"}},
+                      {.label = "instanced", .sets = {"rain.draw=instanced", "rain.max_drops=100000"}}},
+           .truth = {.label = "geometry-shader", .sets = {"rain.draw=geometry-shader", "rain.max_drops=100000"}},
+           .truthNote = "none: the paths are compared on time only",
+           .compare = SweepCompare::None,
+           .passes = {"rain_draw"},
+           .rain = 1}};
+}
+
 }  // namespace
 
-TechniqueEntry entry() { return {.name = "rain", .declareKeys = declareKeys, .create = create}; }
+TechniqueEntry entry() { return {.name = "rain", .declareKeys = declareKeys, .create = create, .sweeps = sweeps}; }
 
 }  // namespace squall::techniques::rain

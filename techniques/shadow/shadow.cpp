@@ -60,7 +60,8 @@ void declareKeys(TierSchema& s) {
   s.addFloat("shadow", "distance", 10, 2000, "metres from the camera that the last cascade reaches");
   s.addEnum("shadow", "filter", {{.name = "hard"}, {.name = "pcf"}},
             "hard: one depth comparison; pcf: percentage-closer filtering over shadow.pcf_taps samples");
-  s.addInt("shadow", "pcf_taps", 1, 16, "depth comparisons per pixel when shadow.filter is pcf");
+  // Up to 256: `squall report`'s ground truth for the filter (the shader's Vogel disc takes any count).
+  s.addInt("shadow", "pcf_taps", 1, 256, "depth comparisons per pixel when shadow.filter is pcf");
 }
 
 std::unique_ptr<Technique> create(FrameContext& ctx, const Scene&, std::vector<std::string>&) {
@@ -78,8 +79,45 @@ std::unique_ptr<Technique> create(FrameContext& ctx, const Scene&, std::vector<s
   return std::make_unique<Shadow>(ctx, s);
 }
 
+// The filter's taps, the cascades' size and their count, each against a far costlier
+// configuration. The cost: the lighting pass, where the filter runs; for the cascades, also the
+// shadow pass that renders them.
+std::vector<Sweep> sweeps() {
+  const std::vector<std::string> passes = {"shadow", "lighting"};
+  auto values = [](const char* key, std::initializer_list<int> list) {
+    std::vector<SweepPoint> points;
+    for (int v : list) points.push_back({.label = std::to_string(v), .sets = {std::string(key) + "=" + std::to_string(v)}});
+    return points;
+  };
+  return {
+      {.name = "shadow.pcf_taps",
+       .description = "percentage-closer filtering taps (a Vogel disc of bilinear compares, 1.5 texels)",
+       .baseTier = "current-gen",
+       .points = values("shadow.pcf_taps", {1, 4, 16, 64}),
+       .truth = {.label = "256", .sets = {"shadow.pcf_taps=256"}},
+       .truthNote = "256 taps over the same disc: 4x the largest point; its own error, the disc's "
+                    "sampling, is below the 64-tap point's error against it",
+       .passes = {"lighting"}},
+      {.name = "shadow.size",
+       .description = "texels along each side of a cascade (2 cascades)",
+       .baseTier = "current-gen",
+       .points = values("shadow.size", {512, 1024, 2048}),
+       .truth = {.label = "4096", .sets = {"shadow.size=4096"}},
+       .truthNote = "4096-texel cascades (next-gen's size, 4x the texels of current-gen's 2048); its "
+                    "own error is below the 2048 point's against it (half the texel size halves it)",
+       .passes = passes},
+      {.name = "shadow.cascades",
+       .description = "sun shadow cascades over the same 150 m, 2048-texel cascades",
+       .baseTier = "current-gen",
+       .points = values("shadow.cascades", {1, 2, 3, 4}),
+       .truth = {.label = "4 x 4096", .sets = {"shadow.cascades=4", "shadow.size=4096"}},
+       .truthNote = "4 cascades of 4096 texels: 8x the shadow texels of current-gen's 2 x 2048",
+       .passes = passes},
+  };
+}
+
 }  // namespace
 
-TechniqueEntry entry() { return {.name = "shadow", .declareKeys = declareKeys, .create = create}; }
+TechniqueEntry entry() { return {.name = "shadow", .declareKeys = declareKeys, .create = create, .sweeps = sweeps}; }
 
 }  // namespace squall::techniques::shadow

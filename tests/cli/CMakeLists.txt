@@ -103,3 +103,26 @@ target_link_libraries(squall_cli_image_tests PRIVATE squall::techniques squall_t
 target_compile_definitions(squall_cli_image_tests PRIVATE SQUALL_CLI_OUT_DIR="${out}")
 gtest_discover_tests(squall_cli_image_tests TEST_PREFIX "cli." PROPERTIES LABELS cli FIXTURES_REQUIRED cli_images
                      DISCOVERY_TIMEOUT 60)
+
+# `squall report` (label report): one sweep at a tiny size on the first backend built in, then
+# the JSON's structure and the ground truth's zero error against itself (check_report.cmake);
+# bad input fails before anything runs and writes nothing.
+list(GET SQUALL_CONFORMANCE_BACKENDS 0 report_backend)
+add_test(NAME report.lighting_resolution
+         COMMAND ${CMAKE_COMMAND} -E env $<TARGET_FILE:squall> report --backend ${report_backend}
+                 --sweep lighting.resolution --size 48x27 --frames 1 --out ${out}/report)
+add_test(NAME report.json_is_complete COMMAND ${CMAKE_COMMAND} -DREPORT=${out}/report/report.json
+                                              -P ${CMAKE_CURRENT_SOURCE_DIR}/check_report.cmake)
+add_test(NAME report.check_rejects_a_truth_with_error
+         COMMAND ${CMAKE_COMMAND} -DREPORT=${out}/report/report.json -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/check_report.cmake
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_report_negative.cmake)
+set_tests_properties(report.lighting_resolution PROPERTIES FIXTURES_SETUP report_json LABELS report)
+set_tests_properties(report.json_is_complete report.check_rejects_a_truth_with_error PROPERTIES FIXTURES_REQUIRED report_json
+                     LABELS report)
+squall_cli_test(report_unknown_sweep nonzero "--sweep shadow.nothing: no such sweep; the modules declare .*lighting.resolution"
+                ARGS report --sweep shadow.nothing --out ${out}/bad-report ABSENT ${out}/bad-report/report.json)
+squall_cli_test(report_unknown_backend nonzero "--backend metal: unknown backend"
+                ARGS report --backend metal --out ${out}/bad-report ABSENT ${out}/bad-report/report.json)
+squall_cli_test(report_unwritable_folder nonzero "--out /proc/squall-report: cannot write there"
+                ARGS report --sweep lighting.resolution --out /proc/squall-report)
+set_tests_properties(cli.report_unknown_sweep cli.report_unknown_backend cli.report_unwritable_folder PROPERTIES LABELS "cli;report")

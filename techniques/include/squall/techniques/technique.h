@@ -22,6 +22,7 @@
 #include <squall/techniques/frame_graph.h>
 #include <squall/techniques/scene.h>
 #include <squall/techniques/sky.h>
+#include <squall/techniques/sweep.h>
 #include <squall/techniques/tiers.h>
 
 #include <array>
@@ -199,10 +200,14 @@ struct TechniqueEntry {
   const char* name;
   void (*declareKeys)(TierSchema& schema);
   std::unique_ptr<Technique> (*create)(FrameContext& ctx, const Scene& scene, std::vector<std::string>& notes);
+  // The trade-offs of this module's keys that `squall report` measures (sweep.h); may be null.
+  std::vector<Sweep> (*sweeps)() = nullptr;
 };
 
 // The built-in modules, in frame order (frame/registry.cpp).
 std::span<const TechniqueEntry> builtinTechniques();
+// Their sweeps, and the frame's own (the cpu backend's worker count), in frame order.
+std::vector<Sweep> builtinSweeps();
 // The keys of these modules (frameSchema() is that of builtinTechniques()).
 TierSchema techniqueSchema(std::span<const TechniqueEntry> techniques);
 

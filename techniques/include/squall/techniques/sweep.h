@@ -1,0 +1,38 @@
+// A sweep: what a tier key buys and costs, measured by `squall report` (platforms/cli/report.cpp).
+// Declared by the module that owns the key (TechniqueEntry::sweeps): the points (tier values set
+// over a base tier), the ground truth they are compared against, what is compared and the
+// passes whose time is the cost.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace squall::techniques {
+
+struct SweepPoint {
+  std::string label;               // e.g. "16" or "half": what the plot writes beside the point
+  std::vector<std::string> sets;   // `pass.key=value`s over the sweep's base tier
+  unsigned cpuThreads = 0;         // the cpu backend's worker threads (SQUALL_CPU_THREADS); 0: default
+};
+
+// What a point's frame is compared with the ground truth's on.
+enum class SweepCompare {
+  Radiance,  // linear radiance before exposure: per-pixel relative luminance error
+  Exact,     // the same radiance, bit for bit (any difference fails the point)
+  None,      // time only (no error: e.g. two draw paths of the same drops)
+};
+
+struct Sweep {
+  std::string name;         // unique: "<module>.<what>", e.g. "shadow.pcf_taps"
+  std::string description;  // one line for the report
+  std::string baseTier;     // the tier the points' sets apply over
+  std::vector<SweepPoint> points;
+  SweepPoint truth;         // the ground truth's configuration (measured too)
+  std::string truthNote;    // what the ground truth is, and its own error
+  SweepCompare compare = SweepCompare::Radiance;
+  std::vector<std::string> passes;  // graph passes whose device time is the point's cost
+  std::vector<std::string> backends;  // empty: every backend asked for; else only these
+  float rain = -1;          // the scene's rain intensity for this sweep; -1: the scene's own
+};
+
+}  // namespace squall::techniques
