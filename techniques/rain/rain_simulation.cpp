@@ -106,6 +106,7 @@ void checkSettings(const rhi::Device& device, const RainSettings& s) {
   if (!(s.collisionThickness >= 0 && std::isfinite(s.collisionThickness)))
     throw Error("rain.collision_thickness = " + number(s.collisionThickness) + " m is negative or not a number");
   if (s.bouncesPerHit > 16) throw Error("rain.bounces_per_hit = " + std::to_string(s.bouncesPerHit) + " is above 16");
+  if (s.seed > 255) throw Error("rain.seed = " + std::to_string(s.seed) + " is above 255");
 
   // One storage buffer holds every drop: it must fit the device's largest buffer and storage
   // range, one dispatch must cover it, and a cluster's share must be exact in a float uniform.
@@ -142,6 +143,7 @@ RainSimulation::RainSimulation(rhi::Device& device, const RainSettings& settings
     : device_(device), settings_(settings) {
   checkSettings(device, settings);
   dropsPerCluster_ = settings.drops / 9;
+  frame_ = settings.seed << 16;
   const RainSettings& s = settings_;
   const float dmin = s.dropMinMm * 1e-3f, dmax = s.dropMaxMm * 1e-3f, lambda = marshallPalmerSlope(s.intensity);
   uniforms_.cameraPosition = glm::vec4(camera, s.clusterSize);
@@ -156,20 +158,22 @@ RainSimulation::RainSimulation(rhi::Device& device, const RainSettings& settings
 
   // The initial drops: uniform through each cluster's cell and the column's height, sizes as in
   // the air (N(D)), each at its terminal velocity with the wind: the state the simulation keeps.
+  // Their streams are those of the frame index before the first frame (rainSeed's purposes 0-3).
   // (Buffers are never empty: with no drops they hold one dead drop, so that a frame can still
   // import them, and no pass is recorded.)
   const uint32_t count = dropCount();
   std::vector<Drop> drops(std::max(count, 1u), Drop{glm::vec4(camera, dmin), glm::vec4(0)});
   const float bottom = camera.y - s.killDepth, height = s.spawnHeight + s.killDepth;
+  const uint32_t seed = frame_ * 256;
   for (uint32_t i = 0; i < count; ++i) {
     const glm::vec2 origin = clusterCellOrigin(i / dropsPerCluster_, glm::vec2(camera.x, camera.z), s.clusterSize);
-    const float d = sampleMarshallPalmer(random01(i, 3), dmin, dmax, lambda);
+    const float d = sampleMarshallPalmer(random01(i, seed + 3), dmin, dmax, lambda);
     // Inside [origin, origin + size) after rounding too: rain_update leaves such a drop in place.
     auto inCell = [&](float o, float u) {
       return std::min(o + s.clusterSize * u, std::nextafter(o + s.clusterSize, o));
     };
-    drops[i].positionSize = glm::vec4(inCell(origin.x, random01(i, 0)), bottom + height * random01(i, 2),
-                                      inCell(origin.y, random01(i, 1)), d);
+    drops[i].positionSize = glm::vec4(inCell(origin.x, random01(i, seed)), bottom + height * random01(i, seed + 2),
+                                      inCell(origin.y, random01(i, seed + 1)), d);
     drops[i].velocityLife = glm::vec4(s.wind.x, -terminalVelocity(d), s.wind.y, 1);
   }
   const uint32_t usage = rhi::kBufferStorage | rhi::kBufferVertex;

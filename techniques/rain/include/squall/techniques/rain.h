@@ -59,6 +59,10 @@ struct RainSettings {
   // has hit it; farther behind, it is hidden by the surface and goes on.
   float collisionThickness = 0.25f;
   float maxDt = 1.0f / 15;  // a longer frame is simulated as this long (a hitch is slow motion)
+  // The random streams (sizes, places, spawns) are keyed by the frame index: seed s in [0, 255]
+  // starts the simulation at frame index s * 2^16, so simulations of different seeds draw
+  // different (independent) drops for 2^16 frames (18 min at 60 Hz). 0 is the renderer's.
+  uint32_t seed = 0;
 };
 
 // What one frame's graph uses of the simulation.
