@@ -222,7 +222,9 @@ void compare(const techniques::Sweep& sweep, Measured& m, const conformance::Ima
 std::string jsonNumber(const json& v, int digits = 3) {
   if (!v.is_number()) return "-";
   char text[32];
-  std::snprintf(text, sizeof text, "%.*g", digits, v.get<double>());
+  const double x = v.get<double>();
+  if (std::abs(x) >= std::pow(10.0, digits)) std::snprintf(text, sizeof text, "%.0f", x);  // 1598, not 1.6e+03
+  else std::snprintf(text, sizeof text, "%.*g", digits, x);
   return text;
 }
 
@@ -407,7 +409,7 @@ int report(const ReportArgs& a) {
   for (const techniques::Sweep* s : sweeps)
     for (const std::string& b : backends)
       if (s->backends.empty() || std::count(s->backends.begin(), s->backends.end(), b))
-        ctx.total += 1 + s->points.size();
+        ctx.total += (s->compare == techniques::SweepCompare::None ? 0 : 1) + s->points.size();
 
   bool anyFailed = false;
   for (const techniques::Sweep* s : sweeps) {
@@ -428,8 +430,8 @@ int report(const ReportArgs& a) {
         points.push_back(m.point);
         ctx.write();
       };
-      Measured truth;
-      try {
+      Measured truth;  // a time-only sweep has none to measure
+      if (s->compare != techniques::SweepCompare::None) try {
         truth = measure(ctx, *s, s->truth, backend, true);
         if (s->compare != techniques::SweepCompare::None && truth.point["status"] == "measured")
           truth.point["error"] = s->compare == techniques::SweepCompare::Exact
@@ -438,16 +440,14 @@ int report(const ReportArgs& a) {
       } catch (const std::exception& e) {
         truth.point = {{"backend", backend}, {"label", s->truth.label}, {"truth", true}, {"status", "failed"}, {"reason", e.what()}};
       }
-      record(truth);
+      if (!truth.point.is_null()) record(truth);
       for (const techniques::SweepPoint& p : s->points) {
         Measured m;
         try {
           m = measure(ctx, *s, p, backend, false);
-          if (truth.point["status"] == "skipped" || truth.radiance.values.empty()) {
-            if (m.point["status"] != "skipped" && s->compare != techniques::SweepCompare::None)
-              m.point["reason"] = "no ground truth on this backend: not compared";
-          } else {
-            compare(*s, m, truth.radiance);
+          if (s->compare != techniques::SweepCompare::None) {
+            if (!truth.radiance.values.empty()) compare(*s, m, truth.radiance);
+            else if (m.point["status"] != "skipped") m.point["reason"] = "no ground truth on this backend: not compared";
           }
         } catch (const std::exception& e) {
           m.point = {{"backend", backend}, {"label", p.label}, {"sets", p.sets}, {"status", "failed"}, {"reason", e.what()}};

@@ -237,7 +237,6 @@ std::vector<Sweep> sweeps() {
            .baseTier = "next-gen",
            .points = {{.label = "geometry-shader", .sets = {"rain.draw=geometry-shader", "rain.max_drops=100000"}},
                       {.label = "instanced", .sets = {"rain.draw=instanced", "rain.max_drops=100000"}}},
-           .truth = {.label = "geometry-shader", .sets = {"rain.draw=geometry-shader", "rain.max_drops=100000"}},
            .truthNote = "none: the paths are compared on time only",
            .compare = SweepCompare::None,
            .passes = {"rain_draw"},
