@@ -19,12 +19,6 @@
 namespace squall::cli {
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
 void writeJson(const std::string& file, const nlohmann::json& runs) {
   const std::filesystem::path path = file, tmp = path.string() + ".partial";
   {

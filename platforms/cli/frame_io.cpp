@@ -3,10 +3,17 @@
 #include <squall/backends.h>
 #include <squall/conformance.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
 namespace squall::cli {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
 
 techniques::RenderSize parseSize(const std::string& text) {
   unsigned w = 0, h = 0;

@@ -1,4 +1,4 @@
-// What `squall render` and `squall bench` share: parsing a size, making a device and a scene,
+// What `squall render`, `squall bench` and `squall report` share: a median, parsing a size, making a device and a scene,
 // and writing images without leaving a partial file behind.
 #pragma once
 
@@ -11,6 +11,9 @@
 #include <vector>
 
 namespace squall::cli {
+
+// The median of measurements (0 for none).
+double median(std::vector<double> v);
 
 // "1280x720" -> {1280, 720}; throws naming the option.
 techniques::RenderSize parseSize(const std::string& text);

@@ -42,12 +42,6 @@ double luminance(const conformance::Image& im, size_t pixel) {
   return 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2];
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return -1;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
 json radianceError(const conformance::Image& a, const conformance::Image& truth) {
   const size_t n = size_t(truth.width) * truth.height;
   double meanY = 0;
