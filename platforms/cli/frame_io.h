@@ -1,5 +1,5 @@
-// What `squall render`, `squall bench` and `squall report` share: a median, parsing a size, making a device and a scene,
-// and writing images without leaving a partial file behind.
+// What `squall render`, `squall bench` and `squall report` share: a median, parsing a size,
+// making a device and a scene, and writing images without leaving a partial file behind.
 #pragma once
 
 #include <squall/rhi/device.h>
