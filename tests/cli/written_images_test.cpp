@@ -45,41 +45,47 @@ size_t differences(const conformance::Image& file, const conformance::Image& exp
   return n;
 }
 
+// The file's pixels, after checking how they are stored and their size (fails the test and
+// returns an empty image otherwise).
+conformance::Image readChecked(const std::filesystem::path& path, const char* storage, uint32_t w, uint32_t h,
+                               uint32_t channels) {
+  const conformance::ImageFile file = conformance::readImageFile(path);
+  EXPECT_EQ(file.storage, storage) << path;
+  const conformance::Image& p = file.pixels;
+  if (p.width == w && p.height == h && p.channels == channels) return p;
+  ADD_FAILURE() << path << ": " << p.width << "x" << p.height << "x" << p.channels << ", expected " << w << "x" << h
+                << "x" << channels;
+  return {};
+}
+
 // The PNG: 8-bit RGB (alpha is always 1, so not stored), 160x90, code for code the next-gen
 // frame (the same backend renders the same bits: no tolerance).
 TEST(WrittenImages, RenderedPngIsTheFrame) {
-  const conformance::ImageFile png = conformance::readImageFile(kOut / "render.png");
-  EXPECT_EQ(png.storage, "png 8-bit");
-  ASSERT_EQ(png.pixels.width, 160u);
-  ASSERT_EQ(png.pixels.height, 90u);
-  ASSERT_EQ(png.pixels.channels, 3u);
+  const conformance::Image png = readChecked(kOut / "render.png", "png 8-bit", 160, 90, 3);
+  ASSERT_FALSE(png.values.empty());
   const conformance::Image expected = frame({160, 90}, "next-gen", -1, false);
-  EXPECT_EQ(differences(png.pixels, expected, 0), 0u);
+  EXPECT_EQ(differences(png, expected, 0), 0u);
   // Negative controls: the comparison tells this frame from a uniform grey image of its size
   // and from the frame an hour later.
   EXPECT_GT(differences(conformance::Image(160, 90, 3, {0.5, 0.5, 0.5, 1}), expected, 0), 160u * 90);
-  EXPECT_GT(differences(png.pixels, frame({160, 90}, "next-gen", 11, false), 0), 160u * 90);
+  EXPECT_GT(differences(png, frame({160, 90}, "next-gen", 11, false), 0), 160u * 90);
 }
 
 // The EXR: 32-bit float RGBA, the current-gen radiance at 17:30 value for value (the device's
 // RGBA16F values widen to float exactly).
 TEST(WrittenImages, RenderedExrIsTheRadiance) {
-  const conformance::ImageFile exr = conformance::readImageFile(kOut / "render.exr");
-  EXPECT_EQ(exr.storage, "exr float32");
-  ASSERT_EQ(exr.pixels.width, 160u);
-  ASSERT_EQ(exr.pixels.height, 90u);
-  ASSERT_EQ(exr.pixels.channels, 4u);
-  const conformance::Image expected = frame({160, 90}, "current-gen", 17.5f, true);
-  EXPECT_EQ(differences(exr.pixels, expected, 0), 0u);
-  EXPECT_GT(differences(exr.pixels, frame({160, 90}, "current-gen", 16.5f, true), 0), 160u * 90);
+  const conformance::Image exr = readChecked(kOut / "render.exr", "exr float32", 160, 90, 4);
+  ASSERT_FALSE(exr.values.empty());
+  EXPECT_EQ(differences(exr, frame({160, 90}, "current-gen", 17.5f, true), 0), 0u);
+  EXPECT_GT(differences(exr, frame({160, 90}, "current-gen", 16.5f, true), 0), 160u * 90);
 }
 
 // The default output, at its size; and a missing file is an error naming it.
 TEST(WrittenImages, DefaultOutputAndMissingFiles) {
-  const conformance::ImageFile png = conformance::readImageFile(kOut / "frame.png"  /* the default out/frame.png, from the tests' working directory */);
-  EXPECT_EQ(png.pixels.width, 96u);
-  EXPECT_EQ(png.pixels.height, 54u);
-  EXPECT_EQ(differences(png.pixels, frame({96, 54}, "next-gen", -1, false), 0), 0u);
+  // The default out/frame.png, from the tests' working directory.
+  const conformance::Image png = readChecked(kOut / "frame.png", "png 8-bit", 96, 54, 3);
+  ASSERT_FALSE(png.values.empty());
+  EXPECT_EQ(differences(png, frame({96, 54}, "next-gen", -1, false), 0), 0u);
   try {
     conformance::readImageFile(kOut / "never-written.png");
     FAIL() << "reading a missing file did not throw";
