@@ -126,3 +126,14 @@ squall_cli_test(report_unknown_backend nonzero "--backend metal: unknown backend
 squall_cli_test(report_unwritable_folder nonzero "--out /proc/squall-report: cannot write there"
                 ARGS report --sweep lighting.resolution --out /proc/squall-report)
 set_tests_properties(cli.report_unknown_sweep cli.report_unknown_backend cli.report_unwritable_folder PROPERTIES LABELS "cli;report")
+# Without gnuplot (an empty PATH), the report still writes its JSON and page, and says why.
+squall_cli_test(report_without_gnuplot zero "gnuplot is not installed \\(Debian: gnuplot-nox\\): no plots"
+                ARGS report --backend ${report_backend} --sweep lighting.resolution --size 32x18 --frames 1
+                     --out ${out}/report-no-plots ENV PATH=)
+set_tests_properties(cli.report_without_gnuplot PROPERTIES LABELS "cli;report")
+if(SQUALL_CPU AND NOT report_backend STREQUAL "cpu")
+  add_test(NAME report.a_failure_half_way_is_recorded
+           COMMAND ${CMAKE_COMMAND} -DSQUALL=$<TARGET_FILE:squall> -DFIRST=${report_backend} -DOUT=${out}/report-half-way
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/report_half_way.cmake)
+  set_tests_properties(report.a_failure_half_way_is_recorded PROPERTIES LABELS report)
+endif()
