@@ -6,7 +6,7 @@ include(GoogleTest)
 # tint_test.cpp is a technique module written by a test alone (docs/adding-a-technique.md), with
 # its shader in a library of its own.
 squall_add_shader_library(squall_tint_shaders SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders SOURCES tint.frag)
-add_executable(squall_frame_tests frame_test.cpp frame_graph_test.cpp rain_frame_test.cpp tint_test.cpp lighting_inputs_test.cpp
+add_executable(squall_frame_tests frame_test.cpp frame_maths.cpp frame_graph_test.cpp rain_frame_test.cpp tint_test.cpp lighting_inputs_test.cpp
                ${SQUALL_TEST_SANITIZER_SOURCES})
 target_link_libraries(squall_frame_tests PRIVATE squall::techniques squall::backends squall_conformance
                       squall_tint_shaders squall_test_support GTest::gtest_main)
