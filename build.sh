@@ -109,15 +109,20 @@ ctest_stage() {  # ctest_stage DIR [ctest args...]
 # other failure fails the stage at once.
 retries=()
 asan_tests() {  # asan_tests DIR [ctest args...]
-  local dir=$1 attempt failed n name options
+  local dir=$1 attempt failed n name options output
   ctest_stage "$@" && return 0
   for attempt in 1 2 3; do
     failed=$dir/Testing/Temporary/LastTestsFailed.log
     [[ -s $failed ]] || return 1
     while IFS=: read -r n name; do
       # The test's output in CTest's log of the last run, from "I/M Testing: NAME" to its end.
-      if ! awk -v t=" Testing: $name" 'substr($0, length($0) - length(t) + 1) == t {p = 1} p {print} p && /^<end of output>$/ {exit}' \
-          "$dir/Testing/Temporary/LastTest.log" | grep -q "^Tracer caught signal"; then
+      output=$(awk -v t=" Testing: $name" 'substr($0, length($0) - length(t) + 1) == t {p = 1} p {print} p && /^<end of output>$/ {exit}' \
+        "$dir/Testing/Temporary/LastTest.log")
+      if [[ -z $output ]]; then
+        echo "build.sh: $name failed, and its output is not in $dir/Testing/Temporary/LastTest.log: not retried" >&2
+        return 1
+      fi
+      if ! grep -q "^Tracer caught signal" <<<"$output"; then
         echo "build.sh: $name failed, and not by LeakSanitizer's tracer crash: not retried" >&2
         return 1
       fi

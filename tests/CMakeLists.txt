@@ -10,10 +10,9 @@ if(SQUALL_TESTS)
   add_subdirectory(toolchain)
   add_subdirectory(cli)
   # The per-label test-count floor (tests/test_counts.sh, run by build.sh after the normal
-  # stage) fails on a drop: here, on a copy of the floors raised by 1000, it must fail, naming
-  # a label.
-  add_test(NAME tests.test_counts_catch_a_drop
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_counts_catch_a_drop.sh ${CMAKE_BINARY_DIR})
+  # stage) fails on a drop: here, on given counts (no CTest run inside a test: it would rewrite
+  # the build's LastTest.log, which the ASan stage's retry reads), it must fail naming a label.
+  add_test(NAME tests.test_counts_catch_a_drop COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_counts_catch_a_drop.sh)
   set_tests_properties(tests.test_counts_catch_a_drop PROPERTIES LABELS unit)
 endif()
 if(SQUALL_BENCH)
