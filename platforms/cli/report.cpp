@@ -259,8 +259,7 @@ std::string plot(const json& sweep, const fs::path& out) {
     g << "set xlabel 'point'\nset ylabel 'cost (ms)'\nset xtics 1\n";
     if (xhi > 10 * xlo && xlo > 0) g << "set logscale y\n";
   } else {
-    g << "set xlabel '" << std::string(sweep["cost_is_label"]) << " (ms)'\nset ylabel 'mean error (" << "relative luminance"
-      << ")'\n";
+    g << "set xlabel '" << std::string(sweep["cost_is_label"]) << " (ms)'\nset ylabel 'mean error (relative luminance)'\n";
     if (xhi > 10 * xlo && xlo > 0) g << "set logscale x\n";
     if (yhi > 10 * ylo && ylo > 0) g << "set logscale y\n";
   }

@@ -183,21 +183,32 @@ using Expectation = std::vector<std::optional<host::Range>>;
 
 // Where only sky can be seen (every texel a pixel's lighting comes from has a ray that misses
 // the scene's bounds), the sky model over the ray's uncertainty.
-Expectation skyExpectation(const Scene& scene, const Camera& camera, RenderSize size, bool half) {
-  const SunSky sky = skyOf(scene);
+// Per pixel, the union of the ranges `source` gives for each texel its lighting comes from, or
+// none where any of those texels has none.
+template <class Source>
+Expectation perPixel(RenderSize size, bool half, Source source) {
   Expectation out(size_t(size.width) * size.height);
   for (uint32_t y = 0; y < size.height; ++y)
     for (uint32_t x = 0; x < size.width; ++x) {
       host::Range range{glm::dvec3(INFINITY), glm::dvec3(-INFINITY)};
-      bool onlySky = true;
+      bool all = true;
       for (const glm::uvec2 s : host::lightingSources(x, y, size, half)) {
-        const glm::dvec3 ray = host::viewRay(camera, size, s.x, s.y);
-        onlySky = onlySky && host::seesOnlySky(scene, camera.position, ray);
-        range.widen(host::skyRange(sky, ray));
+        const std::optional<host::Range> r = source(s);
+        all = all && r;
+        if (r) range.widen(*r);
       }
-      if (onlySky) out[size_t(y) * size.width + x] = range;
+      if (all) out[size_t(y) * size.width + x] = range;
     }
   return out;
+}
+
+Expectation skyExpectation(const Scene& scene, const Camera& camera, RenderSize size, bool half) {
+  const SunSky sky = skyOf(scene);
+  return perPixel(size, half, [&](glm::uvec2 s) -> std::optional<host::Range> {
+    const glm::dvec3 ray = host::viewRay(camera, size, s.x, s.y);
+    if (!host::seesOnlySky(scene, camera.position, ray)) return std::nullopt;
+    return host::skyRange(sky, ray);
+  });
 }
 
 // Every pixel with an expectation lies in its range (widened by `relative`, see withinRange), and
@@ -323,19 +334,11 @@ std::optional<CardPoint> cardPoint(const SunSky& sky, const Camera& camera, Rend
 // sky, or in the sky's light alone.
 Expectation cardExpectation(const Camera& camera, RenderSize size, bool half, bool lit) {
   const SunSky sky = skyOf(cardScene());
-  Expectation out(size_t(size.width) * size.height);
-  for (uint32_t y = 0; y < size.height; ++y)
-    for (uint32_t x = 0; x < size.width; ++x) {
-      host::Range range{glm::dvec3(INFINITY), glm::dvec3(-INFINITY)};
-      bool all = true;
-      for (const glm::uvec2 s : host::lightingSources(x, y, size, half)) {
-        const std::optional<CardPoint> point = cardPoint(sky, camera, size, s.x, s.y);
-        all = all && point && point->lit == lit;
-        if (point) range.widen({point->radiance, point->radiance});
-      }
-      if (all) out[size_t(y) * size.width + x] = range;
-    }
-  return out;
+  return perPixel(size, half, [&](glm::uvec2 s) -> std::optional<host::Range> {
+    const std::optional<CardPoint> point = cardPoint(sky, camera, size, s.x, s.y);
+    if (!point || point->lit != lit) return std::nullopt;
+    return host::Range{point->radiance, point->radiance};
+  });
 }
 
 // ---- agreement with Vulkan -----------------------------------------------------------------
