@@ -22,41 +22,8 @@ layout(push_constant) uniform LightingConstants {
 
 layout(location = 0) out vec4 outRadiance;
 
-float cascadeComponent(vec4 v, int i) { return i == 0 ? v.x : i == 1 ? v.y : i == 2 ? v.z : v.w; }
-mat4 cascadeMatrix(int i) {
-  return i == 0 ? frame.cascadeViewProj[0] : i == 1 ? frame.cascadeViewProj[1]
-       : i == 2 ? frame.cascadeViewProj[2] : frame.cascadeViewProj[3];
-}
+#include "shadow.glsl"
 
-float sunVisibility(vec3 world, vec3 n, float viewDistance) {
-  if (frame.shadowParams.w < 0.5) return 1.0;
-  int count = int(frame.shadowParams.x);
-  int c = -1;
-  for (int i = count - 1; i >= 0; --i)
-    if (viewDistance <= cascadeComponent(frame.cascadeFar, i)) c = i;
-  if (c < 0) return 1.0;  // beyond the last cascade: unshadowed
-  float texel = cascadeComponent(frame.cascadeTexel, c);
-  // Normal offset against acne on surfaces at grazing sun angles.
-  float ndotl = clamp(dot(n, frame.sunDirection.xyz), 0.0, 1.0);
-  vec3 p = world + n * texel * (1.0 + 1.5 * (1.0 - ndotl));
-  vec4 s = cascadeMatrix(c) * vec4(p, 1.0);
-  vec3 uvz = vec3(s.xy * 0.5 + 0.5, s.z);
-  if (any(lessThan(uvz.xy, vec2(0.0))) || any(greaterThan(uvz.xy, vec2(1.0)))) return 1.0;
-  float layer = float(c);
-  int taps = int(frame.shadowParams.y);
-  if (frame.shadowParams.z < 0.5 || taps <= 1) return texture(shadowMap, vec4(uvz.xy, layer, uvz.z));
-  // PCF: a Vogel disc of `taps` bilinear compares, radius 1.5 texels; the same pattern for every
-  // pixel (no per-pixel rotation), so every backend gives the same result.
-  vec2 size = vec2(textureSize(shadowMap, 0).xy);
-  float sum = 0.0;
-  for (int i = 0; i < taps; ++i) {
-    float r = sqrt((float(i) + 0.5) / float(taps)) * 1.5;
-    float a = float(i) * 2.39996323;
-    vec2 o = vec2(cos(a), sin(a)) * r / size;
-    sum += texture(shadowMap, vec4(uvz.xy + o, layer, uvz.z));
-  }
-  return sum / float(taps);
-}
 
 void main() {
   ivec2 texel = ivec2(gl_FragCoord.xy) * int(pc.inputs.x);
@@ -88,7 +55,7 @@ void main() {
   float vis = 0.5 / (nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2) + 1e-7);
   vec3 f = f0 + (1.0 - f0) * pow(1.0 - vh, 5.0);
   vec3 diffuse = (1.0 - f) * (1.0 - metallic) * albedo / kPi;
-  vec3 radiance = (diffuse + d * vis * f) * frame.sunIlluminance.rgb * nl * sunVisibility(world, n, viewDistance);
+  vec3 radiance = (diffuse + d * vis * f) * frame.sunIlluminance.rgb * nl * sunVisibility(world, n, viewDistance, int(frame.shadowParams.y));
 
   // Sky: diffuse from the dome (less on faces turned down, a little bounce from the ground),
   // specular from the sky in the mirror direction, weighted by Karis' analytic environment BRDF.

@@ -166,7 +166,7 @@ class SceneFile {
   }
 
   void weather(const toml::table& t, Weather& w) const {
-    checkKeys(t, "weather.", {"rain", "drop_diameter_mm", "wind", "wetness"});
+    checkKeys(t, "weather.", {"rain", "drop_diameter_mm", "wind", "wetness", "fog"});
     if (const toml::node* n = t.get("rain")) w.rain = ranged(*n, "weather.rain", 0, 1);
     if (const toml::node* n = t.get("drop_diameter_mm")) {
       const glm::vec2 d = vector<2>(*n, "weather.drop_diameter_mm");
@@ -185,6 +185,17 @@ class SceneFile {
       w.wind = v;
     }
     if (const toml::node* n = t.get("wetness")) w.wetness = ranged(*n, "weather.wetness", 0, 1);
+    if (const toml::node* n = t.get("fog")) fog(table(*n, "weather.fog"), w.fog);
+  }
+
+  void fog(const toml::table& t, FogWeather& f) const {
+    checkKeys(t, "weather.fog.", {"density", "height", "falloff", "albedo", "anisotropy", "noise"});
+    if (const toml::node* n = t.get("density")) f.density = ranged(*n, "weather.fog.density", 0, 10, " per metre");
+    if (const toml::node* n = t.get("height")) f.height = ranged(*n, "weather.fog.height", -1000, 10000, " m");
+    if (const toml::node* n = t.get("falloff")) f.falloff = ranged(*n, "weather.fog.falloff", 0, 10, " per metre");
+    if (const toml::node* n = t.get("albedo")) f.albedo = ranged(*n, "weather.fog.albedo", 0, 1);
+    if (const toml::node* n = t.get("anisotropy")) f.anisotropy = ranged(*n, "weather.fog.anisotropy", -0.95, 0.95);
+    if (const toml::node* n = t.get("noise")) f.noise = ranged(*n, "weather.fog.noise", 0, 1);
   }
 
   std::filesystem::path path_;

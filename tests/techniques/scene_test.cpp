@@ -78,7 +78,9 @@ uint64_t sceneHash(const Scene& s) {
   h = fnv1a(c.position, fnv1a(c.target, fnv1a(c.fovYDegrees, fnv1a(c.nearPlane, fnv1a(c.farPlane, h)))));
   h = fnv1a(s.timeOfDay, fnv1a(s.latitudeDegrees, fnv1a(s.dayOfYear, h)));
   const Weather& w = s.weather;
-  return fnv1a(w.rain, fnv1a(w.dropDiameterMinMm, fnv1a(w.dropDiameterMaxMm, fnv1a(w.wind, fnv1a(w.wetness, h)))));
+  h = fnv1a(w.rain, fnv1a(w.dropDiameterMinMm, fnv1a(w.dropDiameterMaxMm, fnv1a(w.wind, fnv1a(w.wetness, h)))));
+  const FogWeather& f = w.fog;
+  return fnv1a(f.density, fnv1a(f.height, fnv1a(f.falloff, fnv1a(f.albedo, fnv1a(f.anisotropy, fnv1a(f.noise, h))))));
 }
 
 struct Triangle {
@@ -152,7 +154,7 @@ TEST(DefaultScene, IsDeterministic) {
 // "The same bytes on every machine": the built-in town's hash, pinned. A change to the scene
 // generator changes it: update the constant deliberately, in the commit that changes the scene.
 TEST(DefaultScene, HashIsPinned) {
-  EXPECT_EQ(sceneHash(town()), 0x272cc1b48b3864fdull) << std::hex << "the built-in scene changed: 0x" << sceneHash(town());
+  EXPECT_EQ(sceneHash(town()), 0xf9c0287a36f9cde3ull) << std::hex << "the built-in scene changed: 0x" << sceneHash(town());
 }
 
 // The hash sees a one-ulp change of one vertex, a material's colour, the camera and the weather
@@ -170,6 +172,7 @@ TEST(DefaultScene, HashSeesEveryPartOfTheScene) {
   EXPECT_TRUE(changed([](Scene& s) { s.materials[0].baseColor.g *= 0.99f; }));
   EXPECT_TRUE(changed([](Scene& s) { s.camera.fovYDegrees += 1; }));
   EXPECT_TRUE(changed([](Scene& s) { s.weather.rain = 0.5f; }));
+  EXPECT_TRUE(changed([](Scene& s) { s.weather.fog.density = 0.01f; }));
   EXPECT_TRUE(changed([](Scene& s) { s.timeOfDay += 0.5f; }));
   EXPECT_FALSE(changed([](Scene& s) { s.name = "renamed"; }));  // names are not what a frame sees
 }
@@ -592,6 +595,27 @@ TEST_F(ScratchTest, OutOfRange) {
   expectError(write("w4.toml", head + "[weather]\ndrop_diameter_mm = [1, 7]\n"), {"w4.toml:3:", "weather.drop_diameter_mm[1]"});
   expectError(write("w5.toml", head + "[weather]\nwind = [40, 1]\n"), {"w5.toml:3:", "weather.wind", "40 m/s"});
   expectError(write("w6.toml", head + "[weather]\nrain = 1.01\n"), {"w6.toml:3:", "weather.rain"});
+  expectError(write("f1.toml", head + "[weather.fog]\ndensity = -0.1\n"), {"f1.toml:3:", "weather.fog.density = -0.1"});
+  expectError(write("f2.toml", head + "[weather.fog]\ndensity = 11\n"), {"f2.toml:3:", "weather.fog.density", "[0, 10]"});
+  expectError(write("f3.toml", head + "[weather.fog]\nanisotropy = 1\n"), {"f3.toml:3:", "weather.fog.anisotropy = 1"});
+  expectError(write("f4.toml", head + "[weather.fog]\nalbedo = nan\n"), {"f4.toml:3:", "weather.fog.albedo"});
+  expectError(write("f5.toml", head + "[weather.fog]\nfalloff = -1\n"), {"f5.toml:3:", "weather.fog.falloff"});
+  expectError(write("f6.toml", head + "[weather.fog]\nnoise = 2\n"), {"f6.toml:3:", "weather.fog.noise"});
+  expectError(write("f7.toml", head + "[weather.fog]\ncolour = 2\n"), {"f7.toml:3:", "weather.fog.colour", "not a known key"});
+  expectError(write("f8.toml", head + "[weather]\nfog = 0.1\n"), {"f8.toml:3:", "weather.fog", "table"});
+}
+
+// The fog's keys, read from a scene file (tests/fog/data/humid_morning.toml is the README's).
+TEST_F(ScratchTest, FogWeather) {
+  const Scene s = loadScene(write("fog.toml", "scene = \"default\"\n[weather.fog]\ndensity = 0.05\nheight = -2\n"
+                                              "falloff = 0.08\nalbedo = 0.8\nanisotropy = -0.3\nnoise = 0.4\n"));
+  EXPECT_FLOAT_EQ(s.weather.fog.density, 0.05f);
+  EXPECT_FLOAT_EQ(s.weather.fog.height, -2.0f);
+  EXPECT_FLOAT_EQ(s.weather.fog.falloff, 0.08f);
+  EXPECT_FLOAT_EQ(s.weather.fog.albedo, 0.8f);
+  EXPECT_FLOAT_EQ(s.weather.fog.anisotropy, -0.3f);
+  EXPECT_FLOAT_EQ(s.weather.fog.noise, 0.4f);
+  EXPECT_EQ(town().weather.fog.density, 0.0f);  // the built-in town has none
 }
 
 TEST_F(ScratchTest, BadGltf) {

@@ -277,10 +277,10 @@ TEST(Tiers, MissingKeyNamesFileAndKey) {
 // A key the frame declares that current-gen does not give is an error, whatever inherits it.
 TEST(Tiers, SchemaKeyMissingFromEveryTierIsAnError) {
   TierSchema s = frameSchema();
-  s.addInt("fog", "slices", 16, 256, "froxel depth slices");
+  s.addInt("clouds", "layers", 1, 8, "cloud layers");
   const std::string m = errorOf([&] { resolveTier(s, "next-gen", {}, allCaps()); });
   EXPECT_NE(m.find("tiers/next-gen.toml"), std::string::npos) << m;
-  EXPECT_NE(m.find("fog.slices"), std::string::npos) << m;
+  EXPECT_NE(m.find("clouds.layers"), std::string::npos) << m;
 }
 
 TEST(Tiers, UnknownTierIsAnError) {

@@ -101,11 +101,24 @@ struct Camera {
   float fovYDegrees = 60, nearPlane = 0.1f, farPlane = 1000;
 };
 
+// Exponential height fog with animated noise (the fog module; scene files' [weather.fog]): the
+// extinction at height y is density * exp(-falloff * (y - height)), times (1 + rain) in rain,
+// times the noise; scattering is albedo * extinction, with a Henyey-Greenstein phase of anisotropy g.
+struct FogWeather {
+  float density = 0;     // extinction at the base height, per metre, [0, 10]; 0: no fog
+  float height = 0;      // base height, metres
+  float falloff = 0;     // per metre of height, [0, 10]; 0: homogeneous
+  float albedo = 0.9f;   // single-scattering albedo [0, 1]
+  float anisotropy = 0.5f;  // Henyey-Greenstein g, [-0.95, 0.95]
+  float noise = 0;       // amplitude of the wind-driven noise on the density, [0, 1]
+};
+
 struct Weather {
   float rain = 0;                                            // intensity [0, 1]: 0 dry, 1 downpour
   float dropDiameterMinMm = 0.5f, dropDiameterMaxMm = 5.0f;  // within [0.1, 6] mm
   glm::vec2 wind{0};                                         // m/s in the xz plane, |wind| <= 40
   float wetness = 0;                                         // surface wetness [0, 1]
+  FogWeather fog;
 };
 
 struct Scene {

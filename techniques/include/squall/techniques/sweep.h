@@ -4,6 +4,9 @@
 // passes whose time is the cost.
 #pragma once
 
+#include <squall/techniques/scene.h>
+
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +36,7 @@ struct Sweep {
   std::vector<std::string> passes;  // graph passes whose device time is the point's cost
   std::vector<std::string> backends;  // empty: every backend asked for; else only these
   float rain = -1;          // the scene's rain intensity for this sweep; -1: the scene's own
+  std::optional<FogWeather> fog;  // the scene's fog for this sweep; empty: the scene's own
 };
 
 }  // namespace squall::techniques

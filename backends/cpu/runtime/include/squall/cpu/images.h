@@ -207,6 +207,24 @@ float implicitLod(const TextureBinding& b, const C& coord) {
   return rho2 > 0.0f ? 0.5f * glm::log2(rho2) : -1000.0f;
 }
 
+// The level of detail of an explicit-gradient lookup (textureGrad): the same scale factor from
+// the given derivatives (SPIR-V's OpImageSample*ExplicitLod with Grad; SPIRV-Cross writes it for
+// shadow lookups in compute shaders, where there is no quad to take derivatives across).
+template <rhi::TextureType K, class G>
+float gradientLod(const TextureBinding& b, const G& dx, const G& dy) {
+  const TextureData& t = *b.texture;
+  const uint32_t m = b.baseMip;
+  const glm::vec3 size(float(t.mipWidth(m)), float(t.mipHeight(m)), float(t.mipDepth(m)));
+  float ex = 0.0f, ey = 0.0f;
+  for (int i = 0; i < G::length(); ++i) {
+    const float sx = K == rhi::TextureType::Cube ? size.x * 0.5f : size[i];
+    ex += dx[i] * sx * dx[i] * sx;
+    ey += dy[i] * sx * dy[i] * sx;
+  }
+  const float rho2 = ex > ey ? ex : ey;
+  return rho2 > 0.0f ? 0.5f * glm::log2(rho2) : -1000.0f;
+}
+
 template <rhi::TextureType K, class C>
 glm::vec4 texture(const Sampler<float, K, false>& s, const C& coord) {
   return detail::sampleFloat(*s.b, samplingCoord<K>(coord), implicitLod<K>(*s.b, coord), K == rhi::TextureType::Cube);
@@ -232,6 +250,15 @@ float textureLod(const Sampler<float, K, true>& s, const C& coord, float lod) {
   glm::vec<n - 1, float> c;
   for (int i = 0; i < n - 1; ++i) c[i] = coord[i];
   return detail::sampleCompare(*s.b, samplingCoord<K>(c), coord[n - 1], lod, K == rhi::TextureType::Cube);
+}
+
+template <rhi::TextureType K, class C, class G>
+glm::vec4 textureGrad(const Sampler<float, K, false>& s, const C& coord, const G& dx, const G& dy) {
+  return detail::sampleFloat(*s.b, samplingCoord<K>(coord), gradientLod<K>(*s.b, dx, dy), K == rhi::TextureType::Cube);
+}
+template <rhi::TextureType K, class C, class G>
+float textureGrad(const Sampler<float, K, true>& s, const C& coord, const G& dx, const G& dy) {
+  return textureLod(s, coord, gradientLod<K>(*s.b, dx, dy));
 }
 
 }  // namespace glsl
