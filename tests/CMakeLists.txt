@@ -7,6 +7,7 @@ if(SQUALL_TESTS)
   add_subdirectory(techniques)
   add_subdirectory(frame)
   add_subdirectory(rain)
+  add_subdirectory(fog)
   add_subdirectory(toolchain)
   add_subdirectory(cli)
   # The per-label test-count floor (tests/test_counts.sh, run by build.sh after the normal

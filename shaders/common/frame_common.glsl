@@ -20,6 +20,7 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
   vec4 depthParams;      // x near, y far
   vec4 outputSize;       // xy full-resolution size, zw 1 / size
   vec4 toneParams;       // x exposure, y operator (0 aces, 1 reinhard), z wetness
+  vec4 fogParams;        // the fog volume (fog_lookup.glsl): x slices (0: none), y range (m), z 1 / distribution
 } frame;
 
 const float kPi = 3.14159265358979;

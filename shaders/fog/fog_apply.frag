@@ -7,8 +7,8 @@ layout(set = 1, binding = 0) uniform sampler2D radiance;
 layout(set = 1, binding = 1) uniform sampler2D sceneDepth;
 layout(set = 1, binding = 2) uniform sampler3D fogIntegral;
 
-#define FOG_LOOKUP
-#include "fog_common.glsl"
+#include "frame_common.glsl"
+#include "fog_lookup.glsl"
 
 layout(location = 0) out vec4 outRadiance;
 
@@ -17,6 +17,6 @@ void main() {
   vec2 uv = (vec2(p) + 0.5) * frame.outputSize.zw;
   vec4 c = texelFetch(radiance, p, 0);
   float z = texelFetch(sceneDepth, p, 0).r;
-  vec4 f = fogAt(uv, z >= 1.0 ? fog.grid.w : linearDepth(z));
+  vec4 f = fogAt(uv, z >= 1.0 ? frame.fogParams.y : linearDepth(z));
   outRadiance = vec4(c.rgb * f.a + f.rgb, c.a);
 }

@@ -20,7 +20,7 @@ layout(set = 0, binding = 1, std140) uniform FogUniforms {
   vec4 slicing;       // x distribution exponent k, y 1 / k, z this frame's sample in the cell [0, 1), w history weight (0: none)
   vec4 medium;        // x extinction at the base height (1/m, rain included), y base height (m), z falloff (1/m), w albedo
   vec4 phase;         // x Henyey-Greenstein g, y noise amplitude, z time (s), w noise frequency (1/m)
-  vec4 wind;          // xy wind (m/s) along x and z
+  vec4 wind;          // xy wind (m/s) along x and z, z 1 when the camera has not moved (the history is read in place)
   vec4 prevCamera;    // xyz the previous frame's camera position
   vec4 prevForward;   // xyz the previous frame's view axis
 } fog;
@@ -87,21 +87,5 @@ float fogExtinction(vec3 p) {
   }
   return min(sigma, kMaxExtinction);
 }
-
-#ifdef FOG_LOOKUP
-// The fog between the camera and view-axis depth `depth` at screen position uv, from the
-// integrated volume `fogIntegral` (declared by the includer; linear filtering, clamped): rgb the
-// in-scattered light, a the transmittance. Texel s holds the integral to boundary s + 1; between
-// boundaries the two around the depth are interpolated, and boundary 0 (the camera) is (0, 1).
-vec4 fogIntegralAt(vec2 uv, int boundary) {
-  if (boundary <= 0) return vec4(0.0, 0.0, 0.0, 1.0);
-  return textureLod(fogIntegral, vec3(uv, (float(boundary) - 0.5) / fog.grid.z), 0.0);
-}
-vec4 fogAt(vec2 uv, float depth) {
-  float s = depthSlice(depth);
-  int k = min(int(floor(s)), int(fog.grid.z) - 1);
-  return mix(fogIntegralAt(uv, k), fogIntegralAt(uv, k + 1), clamp(s - float(k), 0.0, 1.0));
-}
-#endif
 
 #endif

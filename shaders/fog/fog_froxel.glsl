@@ -34,9 +34,14 @@ void main() {
   if (dot(sun, sun) > 0.0) sun *= sunVisibility(p, vec3(0.0), depth, 1);
   vec4 current = vec4(fog.medium.w * sigmaT * (sun + frame.skyAmbient.rgb), sigmaT);
 
-  if (fog.slicing.w > 0.0) {
-    // Where this texel's centre (slice coordinate s + 0.5) was in the previous frame's volume:
-    // with a still camera exactly its own texel centre, so nothing is blurred.
+  if (fog.slicing.w > 0.0 && fog.wind.z > 0.5) {
+    // A still camera: the history's own texel (a reprojection through the float inverse view-
+    // projection lands up to 1e-3 rad off, 2% of a cell, and blending that in every frame would
+    // smear the history toward its neighbours).
+    vec4 h = texelFetch(history, id, 0);
+    if (finite4(h)) current = mix(current, h, fog.slicing.w);
+  } else if (fog.slicing.w > 0.0) {
+    // Where this texel's centre (slice coordinate s + 0.5) was in the previous frame's volume.
     vec3 centre = frame.cameraPosition.xyz + ray * (sliceDepth(float(id.z) + 0.5) / cosAxis);
     vec4 clip = fog.prevViewProj * vec4(centre, 1.0);
     float prevDepth = dot(centre - fog.prevCamera.xyz, fog.prevForward.xyz);

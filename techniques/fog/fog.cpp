@@ -34,7 +34,7 @@ bool cameraCut(const glm::vec3& prevPosition, const glm::vec3& prevForward, cons
 struct Settings {
   bool froxels = true;
   FogGrid grid;
-  uint32_t historyFrames = 16;  // 1: no temporal accumulation (and the sample at the cell's middle)
+  uint32_t historyFrames = 16;  // while things move; 1: no temporal accumulation (and the sample at the cell's middle)
   rhi::Format format = rhi::Format::RGBA16F;
 };
 
@@ -62,6 +62,7 @@ class FogModule final : public Fog {
     froxel_ = {device, device.createPipeline(rhi::ComputePipelineDesc{.compute = shader("fog/fog_froxel" + suffix),
                                                                       .name = "fog_froxel"})};
     integrator_.emplace(device, s.format);
+    ctx.uniforms.fogParams = glm::vec4(g.slices, g.range, 1 / g.distribution, 0);
     apply_ = createScreenPipeline(ctx, shader("fog/fog_apply.frag"), rhi::Format::RGBA16F, "fog_apply");
     const rhi::TextureDesc volume{.type = rhi::TextureType::Tex3D,
                                   .format = s.format,
@@ -107,26 +108,35 @@ class FogModule final : public Fog {
     u_.phase.z = float(time_);
     const bool cut = !havePrevious_ || cameraCut(glm::vec3(u_.prevCamera), glm::vec3(u_.prevForward), position, forward);
     if (cut) accumulated_ = 0;
+    // The history's weight: n / (n + 1), the running mean of the n frames before this one. While
+    // the camera and the medium stay still, n grows without bound, so the history converges to
+    // the mean of the whole stratified sequence (the cell's integral). When either changes, n is
+    // held to historyFrames - 1: an exponential average of that length, which follows the change
+    // (an exponential average of the periodic sequence alone would not converge: its newest
+    // samples weigh most, an error near the midpoint rule's, tests/fog).
+    const bool animated = u_.phase.y > 0 && (u_.wind.x != 0 || u_.wind.y != 0) && ctx_.dt > 0;
+    const bool cameraStill = havePrevious_ && ctx_.uniforms.viewProj == u_.prevViewProj;
+    u_.wind.z = cameraStill ? 1 : 0;
+    if (!cameraStill || animated) accumulated_ = std::min(accumulated_, s_.historyFrames - 1);
     const bool temporal = s_.historyFrames > 1;
-    // The history's weight: the running mean of the frames since the cut, up to historyFrames
-    // of them, then an exponential average of that length.
-    const uint32_t n = std::min(accumulated_, s_.historyFrames - 1);
-    u_.slicing.w = temporal ? float(n) / float(n + 1) : 0;
+    const uint32_t n = temporal ? std::min(accumulated_, 1u << 20) : 0;
+    u_.slicing.w = float(n) / float(n + 1);
     u_.slicing.z = temporal ? cellSample(accumulated_) : 0.5f;
-    if (!havePrevious_ || cut) {
+    if (cut) {
       u_.prevViewProj = ctx_.uniforms.viewProj;
       u_.prevCamera = glm::vec4(position, 1);
       u_.prevForward = glm::vec4(forward, 0);
     }
-    historyFrames_ = temporal ? n : 0;
+    historyFrames_ = n;
   }
 
   void addPasses(Phase phase, FrameGraph& graph, FrameResources& resources) override {
-    if (phase == Phase::Screen && s_.froxels) addVolume(graph, resources.find(product::kShadowMap));
+    if (phase == Phase::Screen && s_.froxels) resources.put(product::kFogIntegral, addVolume(graph, resources.find(product::kShadowMap)));
     if (phase != Phase::Composite) return;
     const GraphTexture radiance = resources.get(product::kRadiance, passName());
     const GraphTexture depth = resources.get(product::kSceneDepth, passName());
-    resources.put(product::kRadiance, addApply(graph, radiance, depth));
+    const GraphTexture integral = s_.froxels ? resources.get(product::kFogIntegral, passName()) : GraphTexture{};
+    resources.put(product::kRadiance, addApply(graph, radiance, depth, integral));
     endFrame();
   }
 
@@ -154,13 +164,12 @@ class FogModule final : public Fog {
  private:
   const char* passName() const { return s_.froxels ? "fog_apply" : "fog_analytic"; }
 
-  void addVolume(FrameGraph& graph, GraphTexture shadowMap) {
+  GraphTexture addVolume(FrameGraph& graph, GraphTexture shadowMap) {
     const uint32_t next = 1 - current_;
     const rhi::Device& device = ctx_.device;
     const GraphTexture history = graph.importTexture("fog.history", medium_[current_], device.desc(medium_[current_]));
     const GraphTexture medium = graph.importTexture("fog.medium", medium_[next], device.desc(medium_[next]));
     const GraphTexture integral = graph.importTexture("fog.integral", integral_, device.desc(integral_));
-    integralNode_ = integral;
     graph.addPass("fog_froxel", [&](PassBuilder& b) {
       if (shadowMap) b.read(shadowMap);
       b.read(history);
@@ -184,27 +193,30 @@ class FogModule final : public Fog {
       };
     });
     current_ = next;
+    return integral;
   }
 
-  GraphTexture addApply(FrameGraph& graph, GraphTexture radiance, GraphTexture depth) {
+  GraphTexture addApply(FrameGraph& graph, GraphTexture radiance, GraphTexture depth, GraphTexture integral) {
     GraphTexture out;
     graph.addPass(passName(), [&](PassBuilder& b) {
       b.read(radiance);
       b.read(depth);
-      if (s_.froxels) b.read(integralNode_);
+      if (integral) b.read(integral);
       out = b.create({.format = rhi::Format::RGBA16F,
                       .width = ctx_.size.width,
                       .height = ctx_.size.height,
                       .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
                       .name = "radiance.fogged"});
-      return [this, radiance, depth, out, integral = integralNode_](PassContext& p) {
+      return [this, radiance, depth, out, integral](PassContext& p) {
         p.cmd.beginRenderPass({.name = passName(), .colors = {{.texture = p.texture(out), .load = rhi::LoadOp::DontCare}}});
         p.cmd.setPipeline(apply_);
         p.cmd.setUniforms("FrameUniforms", ctx_.uniforms);
-        p.cmd.setUniforms("FogUniforms", u_);
         p.cmd.bindTexture("radiance", p.texture(radiance), ctx_.pointClamp);
         p.cmd.bindTexture("sceneDepth", p.texture(depth), ctx_.pointClamp);
-        if (s_.froxels) p.cmd.bindTexture("fogIntegral", p.texture(integral), linear_);
+        if (integral)
+          p.cmd.bindTexture("fogIntegral", p.texture(integral), linear_);
+        else
+          p.cmd.setUniforms("FogUniforms", u_);  // the analytic fog's medium
         p.cmd.draw(3);
         p.cmd.endRenderPass();
       };
@@ -229,7 +241,6 @@ class FogModule final : public Fog {
   bool havePrevious_ = false;
   uint32_t accumulated_ = 0, historyFrames_ = 0;
   uint32_t current_ = 0;  // medium_[current_] holds the latest frame's medium
-  GraphTexture integralNode_;
   std::vector<rhi::Owned<rhi::Shader>> shaders_;
   rhi::Owned<rhi::Pipeline> froxel_, apply_;
   std::optional<FogIntegrator> integrator_;
@@ -245,7 +256,8 @@ void declareKeys(TierSchema& s) {
   s.addInt("fog", "slices", 8, 256, "depth slices of the froxel volume");
   s.addFloat("fog", "range", 10, 1000, "view-axis depth (m) the volume reaches; beyond it, nothing more is fogged");
   s.addFloat("fog", "distribution", 1, 4, "slice boundary s at range (s / slices)^distribution: 1 uniform, above 1 denser near");
-  s.addInt("fog", "history_frames", 1, 64, "frames the temporal history averages (1: none, and no jitter)");
+  s.addInt("fog", "history_frames", 1, 64,
+           "frames the temporal history averages while the camera or the medium moves (still: all since; 1: none, no jitter)");
   s.addEnum("fog", "format", {{.name = "rgba16f"}, {.name = "rgba32f"}}, "texel format of the froxel volumes");
 }
 

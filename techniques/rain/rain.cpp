@@ -4,6 +4,7 @@
 #include <squall/techniques/rain.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -33,6 +34,15 @@ class RainModule final : public Rain {
                                                  .srcAlpha = rhi::BlendFactor::Zero,
                                                  .dstAlpha = rhi::BlendFactor::One}};
     const rhi::DepthState depth{.format = rhi::Format::D32F, .test = true, .write = false, .compare = rhi::CompareOp::Less};
+    noFog_ = {device, device.createTexture({.type = rhi::TextureType::Tex3D, .format = rhi::Format::RGBA16F, .name = "rain: no fog"})};
+    const std::array<std::byte, 8> transparent{};  // RGBA16F zeros: never read (fogParams.x = 0)
+    device.writeTexture(noFog_, transparent);
+    fogSampler_ = {device, device.createSampler({.minFilter = rhi::Filter::Linear,
+                                                 .magFilter = rhi::Filter::Linear,
+                                                 .addressU = rhi::AddressMode::ClampToEdge,
+                                                 .addressV = rhi::AddressMode::ClampToEdge,
+                                                 .addressW = rhi::AddressMode::ClampToEdge,
+                                                 .name = "rain: fog volume"})};
     if (draw == "geometry-shader") {
       pipeline_ = {device, device.createPipeline(rhi::GraphicsPipelineDesc{
                                .vertex = shader("rain/rain_points.vert"),
@@ -93,7 +103,7 @@ class RainModule final : public Rain {
         break;
       case Phase::Composite: {
         const GraphTexture radiance = resources.get(product::kRadiance, "rain_draw");
-        addDraw(graph, radiance, resources.get(product::kSceneDepth, "rain_draw"));
+        addDraw(graph, radiance, resources.get(product::kSceneDepth, "rain_draw"), resources.find(product::kFogIntegral));
         resources.put(product::kRadiance, radiance);
         break;
       }
@@ -137,15 +147,16 @@ class RainModule final : public Rain {
     return map;
   }
 
-  // Rain and bounce drops over the radiance, depth-tested against the scene depth; only the
-  // clusters inside the view frustum are drawn.
-  void addDraw(FrameGraph& graph, GraphTexture radiance, GraphTexture depth) {
+  // Rain and bounce drops over the radiance, depth-tested against the scene depth, seen through
+  // the fog when the frame has a fog volume; only the clusters inside the view frustum are drawn.
+  void addDraw(FrameGraph& graph, GraphTexture radiance, GraphTexture depth, GraphTexture fog) {
     graph.addPass("rain_draw", [&](PassBuilder& b) {
       b.read(graph_.drops);
       b.read(graph_.bounces);
       b.read(depth);
+      if (fog) b.read(fog);
       b.modify(radiance);
-      return [this, radiance, depth, rg = graph_](PassContext& p) {
+      return [this, radiance, depth, fog, rg = graph_](PassContext& p) {
         const RainSettings& s = simulation_.settings();
         const uint32_t perCluster = simulation_.dropsPerCluster();
         p.cmd.beginRenderPass({.name = "rain_draw",
@@ -153,6 +164,8 @@ class RainModule final : public Rain {
                                .depth = {.texture = p.texture(depth), .load = rhi::LoadOp::Load}});
         p.cmd.setPipeline(pipeline_);
         p.cmd.setUniforms("FrameUniforms", ctx_.uniforms);
+        // Without a fog volume (frame.fogParams.x = 0) the shader does not read it: any 3D texture.
+        p.cmd.bindTexture("fogIntegral", fog ? p.texture(fog) : noFog_.get(), fogSampler_);
         auto drawRange = [&](rhi::Buffer buffer, uint32_t first, uint32_t count, bool bounce) {
           if (count == 0) return;
           p.cmd.pushConstants(RainDrawConstants{glm::vec4(1.0f / 30, ctx_.view.pixelAngle, 1.0f, bounce ? 1 : 0)});
@@ -191,6 +204,8 @@ class RainModule final : public Rain {
   rhi::Owned<rhi::Pipeline> pipeline_;
   bool instanced_ = false;
   rhi::Owned<rhi::Buffer> quadIndices_;  // the instanced path's index buffer (6 per drop)
+  rhi::Owned<rhi::Texture> noFog_;        // 1x1x1, bound where the frame has no fog volume
+  rhi::Owned<rhi::Sampler> fogSampler_;
   glm::mat4 rainMapViewProj_{1};
   RainGraph graph_;  // this frame's
 };

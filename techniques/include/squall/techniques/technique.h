@@ -55,6 +55,10 @@ inline constexpr std::string_view kSceneDepth = "scene.depth";            // D32
 inline constexpr std::string_view kRadiance = "radiance";                 // RGBA16F linear, full resolution
 inline constexpr std::string_view kAmbientOcclusion = "ambient_occlusion";  // R: visibility [0, 1] (ao)
 inline constexpr std::string_view kIndirectDiffuse = "indirect_diffuse";    // RGB irradiance / pi (gi)
+// RGBA 3D, the fog between the camera and each froxel slice's far boundary: rgb in-scattered
+// light, a transmittance (fog). Read through shaders/common/fog_lookup.glsl, which takes the
+// volume's shape from FrameUniforms::fogParams: what a transparent draw needs to be fogged.
+inline constexpr std::string_view kFogIntegral = "fog.integral";
 }  // namespace product
 
 // When a module's passes run in the frame, in this order.
@@ -73,16 +77,17 @@ const char* toString(Phase phase);
 
 // std140 image of FrameUniforms in shaders/common/frame_common.glsl: only mat4 and vec4
 // members, so the C++ layout is the GLSL layout. The frame fills the camera, sun and sky; the
-// shadow module the cascades and shadowParams; the tonemap module toneParams.
+// shadow module the cascades and shadowParams; the tonemap module toneParams; the fog module
+// fogParams.
 struct FrameUniforms {
   glm::mat4 viewProj;
   glm::mat4 invViewProj;
   std::array<glm::mat4, 4> cascadeViewProj;
   glm::vec4 cameraPosition, cameraForward, sunDirection, sunIlluminance;
   glm::vec4 skyAmbient, skyZenith, skyHorizon;
-  glm::vec4 cascadeFar, cascadeTexel, shadowParams, depthParams, outputSize, toneParams;
+  glm::vec4 cascadeFar, cascadeTexel, shadowParams, depthParams, outputSize, toneParams, fogParams;
 };
-static_assert(sizeof(FrameUniforms) == 6 * 64 + 13 * 16);
+static_assert(sizeof(FrameUniforms) == 6 * 64 + 14 * 16);
 
 // Push constants of shaders/gbuffer/mesh.vert and gbuffer.frag.
 struct DrawConstants {
