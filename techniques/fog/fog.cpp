@@ -175,6 +175,7 @@ class FogModule final : public Fog {
       b.read(history);
       b.write(medium);
       return [this, shadowMap, history, medium](PassContext& p) {
+        p.cmd.beginPass("fog_froxel");
         p.cmd.setPipeline(froxel_);
         p.cmd.setUniforms("FrameUniforms", ctx_.uniforms);
         p.cmd.setUniforms("FogUniforms", u_);
@@ -183,13 +184,16 @@ class FogModule final : public Fog {
         p.cmd.bindStorageTexture("medium", p.texture(medium));
         const FogGrid& g = s_.grid;
         p.cmd.dispatch((g.width + 7) / 8, (g.height + 7) / 8, g.slices);
+        p.cmd.endPass();
       };
     });
     graph.addPass("fog_integrate", [&](PassBuilder& b) {
       b.read(medium);
       b.write(integral);
       return [this, medium, integral](PassContext& p) {
+        p.cmd.beginPass("fog_integrate");
         integrator_->record(p.cmd, ctx_.uniforms, u_, p.texture(medium), p.texture(integral));
+        p.cmd.endPass();
       };
     });
     current_ = next;

@@ -8,7 +8,7 @@ add_executable(squall_fog_tests fog_test.cpp ${CMAKE_SOURCE_DIR}/tests/frame/fra
 target_include_directories(squall_fog_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/frame)
 target_link_libraries(squall_fog_tests PRIVATE squall::techniques squall::backends squall_conformance squall_test_support
                       GTest::gtest_main)
-target_compile_definitions(squall_fog_tests PRIVATE SQUALL_FOG_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_compile_definitions(squall_fog_tests PRIVATE SQUALL_SCENES_DIR="${CMAKE_SOURCE_DIR}/docs/scenes")
 set_property(DIRECTORY PROPERTY LABELS fog)
 gtest_discover_tests(squall_fog_tests TEST_PREFIX "fog." TEST_FILTER "FogPhase.*" DISCOVERY_TIMEOUT 60)
 foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)

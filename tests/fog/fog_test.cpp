@@ -239,10 +239,12 @@ TEST_P(FogTest, DeepFogTendsToAlbedoTimesTheInScatteredLight) {
   for (const float density : {0.5f, 2.0f, 10.0f}) {
     const FogWeather fw{.density = density, .albedo = 0.7f, .anisotropy = 0.3f};
     const Scene scene = emptyWorld(10, fw);
-    Renderer r(*device_, scene, tier({"fog.history_frames=1"}), {64, 36});
+    Renderer r(*device_, scene, tier({"fog.history_frames=1"}), {64, 36}, {.keepRadiance = true});
     r.render();
     const Fog* fog = fogOf(r);
     ASSERT_NE(fog, nullptr);
+    // The camera inside dense fog: the frame is finite.
+    for (const double value : conformance::decodeImage(r.readRadiance()).values) ASSERT_TRUE(std::isfinite(value));
     const Volume v = readVolume(*device_, fog->integral());
     const SunSky& sky = r.sky();
     for (uint32_t j = 0; j < v.height; j += 3)
@@ -431,11 +433,13 @@ TEST_P(FogTest, ACameraCutGivesTheFrameOfAFreshRenderer) {
 // Shadowed, inhomogeneous fog against a host reference: a 40 x 40 m slab 12 m up (0.5 m thick)
 // over an empty world at 10:00, the camera under its edge looking out; height fog. The
 // reference marches each cell's centre ray with a 2 cm step (midpoint rule for the transmittance
-// and the in-scattering; halving the step changes it by less than 1e-4: its own error) through the
+// and the in-scattering; halving the step must change it by less than 1e-3: its own error) through the
 // same density, the same phase, and the sun's exact visibility (the ray toward the sun against
-// the slab's box), to each slice boundary. Reported per slice count (the sweep's measure), and
-// held to 6% mean relative error of the in-scattered light and 1% of the transmittance at 128
-// slices (the shadow map's texels and the piecewise-constant slices are the error).
+// the slab's box), to each slice boundary, the last step of each slice ending on its boundary.
+// Reported per slice count; measured 0.30% (64 slices) and 0.11% (128) mean relative error of the
+// in-scattered light, 2e-5 and 1e-5 of the transmittance; held to 1% and 1e-3 at 128 slices (the
+// shadow map's texels and the piecewise-constant slices are the error). The control, seen
+// failing: the reference without the slab's shadow is 20% off.
 TEST_P(FogTest, ShadowedFogAgainstAHostRayMarch) {
   if (!hasVolume()) GTEST_SKIP() << GetParam() << " has no compute with rgba32f storage";
   const FogWeather fw{.density = 0.04f, .height = 0, .falloff = 0.05f, .albedo = 0.9f, .anisotropy = 0.6f};
@@ -468,40 +472,59 @@ TEST_P(FogTest, ShadowedFogAgainstAHostRayMarch) {
     const Volume v = readVolume(*device_, fog->integral());
     const SunSky& sky = r.sky();
     const glm::dvec3 sunDir(sky.sunDirection), cam(scene.camera.position);
-    double sumL = 0, sumT = 0;
+    // The reference along cell (i, j)'s ray to every 8th slice boundary: light (rgb) and tau.
+    auto march = [&](uint32_t i, uint32_t j, double h) {
+      const glm::dvec3 u = cellRay(scene.camera, g, i, j);
+      const double stretch = stretchOf(scene.camera, u);
+      const glm::dvec3 sunLight = glm::dvec3(sky.sunIlluminance) * henyeyGreenstein(glm::dot(sunDir, u), fw.anisotropy);
+      std::vector<glm::dvec4> out;
+      glm::dvec3 light(0);
+      double tau = 0, t = 0;
+      for (uint32_t s = 0; s < g.slices; ++s) {
+        const double end = g.sliceDepth(float(s + 1)) * stretch;
+        while (t < end) {  // steps of h, the last one ending on the boundary
+          const double dt = std::min(h, end - t);
+          const glm::dvec3 p = cam + u * (t + dt / 2);
+          const double sigma = fw.density * std::exp(-fw.falloff * (p.y - fw.height));
+          const bool lit = std::isinf(host::rayEntersBox(p, sunDir, lo, hi));
+          const glm::dvec3 lin = (lit ? sunLight : glm::dvec3(0)) + glm::dvec3(sky.skyAmbient);
+          light += std::exp(-(tau + sigma * dt / 2)) * fw.albedo * sigma * lin * dt;
+          tau += sigma * dt;
+          t += dt;
+        }
+        if (s % 8 == 7) out.emplace_back(light, tau);
+      }
+      return out;
+    };
+    double sumL = 0, sumT = 0, stepError = 0;
     size_t n = 0;
     for (uint32_t j = 0; j < g.height; j += 3)
       for (uint32_t i = 0; i < g.width; i += 3) {
-        const glm::dvec3 u = cellRay(scene.camera, g, i, j);
-        const double stretch = stretchOf(scene.camera, u);
-        const glm::dvec3 sunLight = glm::dvec3(sky.sunIlluminance) * henyeyGreenstein(glm::dot(sunDir, u), fw.anisotropy);
-        glm::dvec3 light(0);
-        double tau = 0, t = 0;
-        for (uint32_t s = 0; s < g.slices; ++s) {
-          const double end = g.sliceDepth(float(s + 1)) * stretch;
-          for (; t + step <= end + 1e-9; t += step) {
-            const glm::dvec3 p = cam + u * (t + step / 2);
-            const double sigma = fw.density * std::exp(-fw.falloff * (p.y - fw.height));
-            const bool lit = std::isinf(host::rayEntersBox(p, sunDir, lo, hi));
-            const glm::dvec3 lin = (lit ? sunLight : glm::dvec3(0)) + glm::dvec3(sky.skyAmbient);
-            light += std::exp(-(tau + sigma * step / 2)) * fw.albedo * sigma * lin * step;
-            tau += sigma * step;
-          }
-          if (s % 8 != 7) continue;
-          const glm::dvec4& got = v.at(i, j, s);
-          const double lum = light.x + light.y + light.z;
+        const std::vector<glm::dvec4> ref = march(i, j, step);
+        if (slices == 128 && i % 9 == 0 && j % 9 == 0) {  // the reference's own error: half the step
+          const std::vector<glm::dvec4> fine = march(i, j, step / 2);
+          for (size_t k = 0; k < ref.size(); ++k)
+            stepError = std::max(stepError, std::abs((ref[k].x + ref[k].y + ref[k].z) / (fine[k].x + fine[k].y + fine[k].z) - 1));
+        }
+        for (size_t k = 0; k < ref.size(); ++k) {
+          const glm::dvec4& got = v.at(i, j, uint32_t(8 * k + 7));
+          const double lum = ref[k].x + ref[k].y + ref[k].z, t = std::exp(-ref[k].w);
           sumL += std::abs((got.x + got.y + got.z) - lum) / lum;
-          sumT += std::abs(got.w - std::exp(-tau)) / std::exp(-tau);
+          sumT += std::abs(got.w - t) / t;
           ++n;
         }
       }
+    if (slices == 128) {
+      std::printf("%s: the reference's own error (2 cm against 1 cm steps): %.2e\n", GetParam().c_str(), stepError);
+      EXPECT_LT(stepError, 1e-3);
+    }
     const double meanL = sumL / double(n), meanT = sumT / double(n);
     std::printf("%s %u slices: against the host ray-march, mean relative error of the in-scattered light %.4f, "
                 "of the transmittance %.5f (%zu samples)\n",
                 GetParam().c_str(), slices, meanL, meanT, n);
     if (slices == 128) {
-      EXPECT_LT(meanL, 0.06) << GetParam();
-      EXPECT_LT(meanT, 0.01) << GetParam();
+      EXPECT_LT(meanL, 0.01) << GetParam();
+      EXPECT_LT(meanT, 1e-3) << GetParam();
     }
   }
 }
@@ -588,14 +611,14 @@ TEST_P(FogTest, FoggyWeatherSchedulesTheFogPasses) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The README's humid morning (tests/fog/data/humid_morning.toml) at current-gen, 160x90, after 4
+// The README's humid morning (docs/scenes/humid-morning.toml) at current-gen, 160x90, after 4
 // frames: the radiance agrees with vulkan's per channel within 3% (relative) plus 0.002 on all
 // but 0.5% of the pixels (the shadow map's edges and the depth test land on other texels per
 // rasterizer; the noise and phase are evaluated in each backend's float). opengl33 draws the
 // analytic fog, another model: it is compared with nothing.
 TEST_P(FogTest, HumidMorningAgreesWithVulkan) {
   if (GetParam() == "vulkan" || !hasVolume()) GTEST_SKIP() << "compared with vulkan where both draw the volume";
-  const Scene scene = loadScene(SQUALL_FOG_TEST_DATA_DIR "/humid_morning.toml");
+  const Scene scene = loadScene(SQUALL_SCENES_DIR "/humid-morning.toml");
   auto render = [&](rhi::Device& dev) {
     Renderer r(dev, scene, resolveTier(frameSchema(), "current-gen", {"shadow.size=1024"}, dev.caps()), {160, 90},
                {.keepRadiance = true});

@@ -605,7 +605,7 @@ TEST_F(ScratchTest, OutOfRange) {
   expectError(write("f8.toml", head + "[weather]\nfog = 0.1\n"), {"f8.toml:3:", "weather.fog", "table"});
 }
 
-// The fog's keys, read from a scene file (tests/fog/data/humid_morning.toml is the README's).
+// The fog's keys, read from a scene file (docs/scenes/humid-morning.toml is the README's).
 TEST_F(ScratchTest, FogWeather) {
   const Scene s = loadScene(write("fog.toml", "scene = \"default\"\n[weather.fog]\ndensity = 0.05\nheight = -2\n"
                                               "falloff = 0.08\nalbedo = 0.8\nanisotropy = -0.3\nnoise = 0.4\n"));
