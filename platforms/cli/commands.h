@@ -9,6 +9,8 @@ namespace squall::cli {
 
 int devices();
 int conformance(const std::string& backend, const std::string& platform, const std::string& only, bool validation);
+// Runs AmberScript files (platforms/amber) on each backend built in, or on `backend`.
+int amber(const std::vector<std::string>& files, const std::string& backend, const std::string& platform, bool validation);
 
 struct RenderArgs {
   std::string backend, platform;

@@ -1,5 +1,5 @@
 // squall — the command line: `squall render`, `squall bench`, `squall tiers`, `squall devices`,
-// `squall conformance`.
+// `squall conformance`, `squall amber`.
 #include "commands.h"
 
 #include <squall/rhi/types.h>
@@ -21,6 +21,15 @@ int main(int argc, char** argv) {
   conf->add_option("--platform", platform, "The context platform of backends that have a choice (squall devices lists them)");
   conf->add_option("--case", only, "Run only the cases whose name contains this string");
   conf->add_flag("--no-validation", noValidation, "Run without the API validation layer");
+
+  std::vector<std::string> amberFiles;
+  std::string amberBackend, amberPlatform;
+  bool amberNoValidation = false;
+  auto* amber = app.add_subcommand("amber", "Run AmberScript files (#!amber, the shader tests of Vulkan's CTS) on each backend");
+  amber->add_option("files", amberFiles, "AmberScript files")->required();
+  amber->add_option("--backend", amberBackend, "Run on this backend only (default: every backend built in)");
+  amber->add_option("--platform", amberPlatform, "The context platform of backends that have a choice");
+  amber->add_flag("--no-validation", amberNoValidation, "Run without the API validation layer");
 
   squall::cli::RenderArgs r;
   auto* render = app.add_subcommand("render", "Render a scene (default: the built-in harbour town) to an image");
@@ -73,6 +82,7 @@ int main(int argc, char** argv) {
   try {
     if (*devices) return squall::cli::devices();
     if (*conf) return squall::cli::conformance(backend, platform, only, !noValidation);
+    if (*amber) return squall::cli::amber(amberFiles, amberBackend, amberPlatform, !amberNoValidation);
     if (*render) return squall::cli::render(r);
     if (*show) return squall::cli::tiersShow(tierName, backend, platform, tierSets);
     if (*tiers) return squall::cli::tiers();
