@@ -146,6 +146,7 @@ GLDriver::GLDriver(const rhi::DeviceDesc& desc, bool gl45) : ctx_(std::make_shar
   gl.Enable(GL_TEXTURE_CUBE_MAP_SEAMLESS);  // Vulkan's cube sampling is seamless
   gl.Enable(GL_PROGRAM_POINT_SIZE);         // point size from gl_PointSize, as in Vulkan
   gl.Enable(GL_SCISSOR_TEST);               // Vulkan always scissors
+  gl.ProvokingVertex(GL_FIRST_VERTEX_CONVENTION);  // flat outputs from the first vertex, as in Vulkan
   if (gl45) gl.ClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);  // origin: see gl_internal.h
   GLint units = 0;
   gl.GetIntegerv(GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS, &units);

@@ -18,6 +18,9 @@
 //     GL without it in window coordinates; both have y growing with the row, so Vulkan's
 //     counter-clockwise is GL's clockwise (glFrontFace is inverted). (GL_UPPER_LEFT would move
 //     NDC y = -1 to the last row: D3D's convention in memory, not Vulkan's.)
+//   * flat outputs: Vulkan takes them from a primitive's first vertex, GL by default from its
+//     last: glProvokingVertex(GL_FIRST_VERTEX_CONVENTION), core since 3.2 (found by amber's
+//     draw_grid.amber, whose flat colour differed on GL).
 #pragma once
 
 #include <squall/platforms/gl_context.h>
@@ -63,7 +66,7 @@ namespace rb = rhi::backend;
   X(DepthFunc) X(CullFace) X(FrontFace) X(BlendFuncSeparate) X(BlendEquationSeparate) X(PolygonOffset) \
   X(DrawArraysInstanced) X(DrawElementsInstancedBaseVertex)                                        \
   X(GenQueries) X(DeleteQueries) X(QueryCounter) X(GetQueryObjectui64v) X(GetQueryiv)              \
-  X(FenceSync) X(ClientWaitSync) X(DeleteSync)
+  X(FenceSync) X(ClientWaitSync) X(DeleteSync) X(ProvokingVertex)
 
 #define SQ_GL_CORE45(X)                                                                              \
   X(BufferStorage) X(MapBufferRange) X(UnmapBuffer) X(ClearBufferSubData) X(TexStorage2D) X(TexStorage3D) \
