@@ -9,6 +9,7 @@ if(SQUALL_TESTS)
   add_subdirectory(rain)
   add_subdirectory(toolchain)
   add_subdirectory(cli)
+  add_subdirectory(amber)
   # The per-label test-count floor (tests/test_counts.sh, run by build.sh after the normal
   # stage) fails on a drop: here, on given counts (no CTest run inside a test: it would rewrite
   # the build's LastTest.log, which the ASan stage's retry reads), it must fail naming a label.

@@ -1,0 +1,116 @@
+# AmberScript tests (platforms/amber; `squall amber` in README.md):
+#   amber.<backend>.<script>          the 20 third-party scripts of scripts/ (copied unchanged from
+#                                     google/amber and VK-GL-CTS, MANIFEST.tsv), each on each
+#                                     backend built in: labels "amber;<backend>"
+#   amber.<backend>.control.<name>    negative controls (controls/: a script with one EXPECT
+#                                     altered), which must fail with the line, the expected and
+#                                     actual values and the largest difference: "amber;<backend>"
+#   amber.malformed.<name>            squall's malformed-script corpus (malformed/): each must be
+#                                     an error naming file and line, never a crash: "amber"
+#   amber.layout, amber.scripts_unchanged   std140/std430 layout rules; the copies' sha256
+#   ctest --test-dir build -L amber --output-on-failure
+find_package(GTest REQUIRED)
+add_executable(squall_amber_tests amber_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
+target_link_libraries(squall_amber_tests PRIVATE squall::amber squall_test_support GTest::gtest)
+# The layout tests read the runner's internal layout rules.
+target_include_directories(squall_amber_tests PRIVATE ${CMAKE_SOURCE_DIR}/platforms/amber/src)
+
+set(dir ${CMAKE_CURRENT_SOURCE_DIR})
+set(skip_regex "\\[  SKIPPED \\]")
+file(GLOB scripts RELATIVE ${dir}/scripts CONFIGURE_DEPENDS ${dir}/scripts/*.amber)
+list(SORT scripts)
+
+# Which skips a backend may report, and why (README.md, "squall amber", has the table):
+#   opengl33: GL 3.3 has no compute shaders and no storage buffers;
+#   cpu: runs only shaders translated at build time until issue #18 (SPIR-V arriving at run time).
+# vulkan and opengl must pass every script.
+set(allow_skip_opengl33 "Capabilities::(compute|storageBuffers)")
+set(allow_skip_cpu "issue #18")
+
+foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
+  set(allow "")
+  if(DEFINED allow_skip_${backend})
+    set(allow --allow-skip "${allow_skip_${backend}}")
+  endif()
+  foreach(s IN LISTS scripts)
+    get_filename_component(stem ${s} NAME_WE)
+    add_test(NAME amber.${backend}.${stem}
+             COMMAND squall_amber_tests --gtest_filter=Amber.Script --script ${dir}/scripts/${s} --backend ${backend} ${allow})
+    set_tests_properties(amber.${backend}.${stem} PROPERTIES LABELS "amber;${backend}"
+                         SKIP_REGULAR_EXPRESSION "${skip_regex}")
+  endforeach()
+endforeach()
+
+# Negative controls: "name|regex" (no ';' in a regex: it would split the CMake argument).
+set(controls
+  "image_off_by_one|image_off_by_one\\.amber:37: EXPECT failed: EXPECT framebuffer IDX 0 0 SIZE 250 250 EQ_RGBA 255 0 0 254\n  pixel \\(0, 0\\) is \\(255, 0, 0, 255\\), expected \\(255, 0, 0, 254\\). 62500 of 62500 pixels differ. largest difference 1 \\(of 255\\)"
+  "buffer_percent_tolerance|buffer_percent_tolerance\\.amber:76: EXPECT failed: .*\n  value 2 \\(byte 8\\) is 17, expected == 17\\.17989.*. 1 of 3 values fail. largest difference 0\\.1798"
+  "buffer_float_eq|buffer_float_eq\\.amber:70: EXPECT failed: .*\n  value 1 \\(byte 12\\) is 6\\.09999.*, expected == 6\\.1001.*. 1 of 2 values fail. largest difference 0\\.0001"
+  "depth_mapping|depth_mapping\\.amber:64: EXPECT failed: .*\n  value 0 \\(byte 0\\) is 0\\.6000000.*, expected == 0\\.3000000.*. largest difference 0\\.3000000"
+  "gfz_compute_value|gfz_compute_value\\.amber:214: EXPECT failed: .*\n  value 0 \\(byte 0\\) is 42, expected == 41. 1 of 1 values fail. largest difference 1$"
+  "gfz_image_colour|gfz_image_colour\\.amber:144: EXPECT failed: .*\n  pixel \\(0, 0\\) is \\(255, 0, 0, 255\\), expected \\(0, 255, 0, 255\\). 65536 of 65536 pixels differ. largest difference 255"
+  "grid_cell|grid_cell\\.amber:55: EXPECT failed: .*\n  pixel \\(32, 0\\) is \\(255, 0, 0, 255\\), expected \\(0, 255, 255, 255\\). 1800 of 1800 pixels differ")
+foreach(backend IN ITEMS vulkan opengl)
+  if(NOT backend IN_LIST SQUALL_CONFORMANCE_BACKENDS)
+    continue()
+  endif()
+  foreach(c IN LISTS controls)
+    string(FIND "${c}" "|" bar)
+    string(SUBSTRING "${c}" 0 ${bar} name)
+    math(EXPR from "${bar} + 1")
+    string(SUBSTRING "${c}" ${from} -1 regex)
+    add_test(NAME amber.${backend}.control.${name}
+             COMMAND squall_amber_tests --gtest_filter=Amber.Script --script ${dir}/controls/${name}.amber
+                     --backend ${backend} --expect-failure "${regex}")
+    set_tests_properties(amber.${backend}.control.${name} PROPERTIES LABELS "amber;${backend}")
+  endforeach()
+endforeach()
+
+# The malformed corpus: "name|regex"; the errors a script shows only when it runs (the rhi's
+# reflection of its pipeline) run on the first backend built in.
+set(malformed
+  "unknown_command|unknown_command\\.amber:5: unknown command 'DRAW_EVERYTHING'"
+  "missing_end_shader|missing_end_shader\\.amber:4: SHADER 'frag' has no END \\(the file ends at line 8\\)"
+  "missing_end_pipeline|missing_end_pipeline\\.amber:9: PIPELINE 'pipe' has no END"
+  "bind_undeclared_buffer|bind_undeclared_buffer\\.amber:12: BIND: buffer 'missing_buf' is not a declared BUFFER or IMAGE"
+  "expect_outside_buffer|expect_outside_buffer\\.amber:6: EXPECT: 2 values from byte 12 reach past the end of 'buf' \\(4 x uint32, 16 bytes\\)"
+  "expect_misaligned|expect_misaligned\\.amber:5: EXPECT: IDX 12 is not the offset of a value in 'buf'"
+  "glsl_compile_error|glsl_compile_error\\.amber:3: SHADER 'frag' \\(GLSL\\) does not compile:\n.*glsl_compile_error\\.amber:8: ERROR: 'undeclared_value' : undeclared identifier"
+  "spirv_asm_error|spirv_asm_error\\.amber:8: SHADER 'cs' \\(SPIRV-ASM\\) does not assemble: Invalid Opcode name 'OpFrobnicate'"
+  "truncated_data|truncated_data\\.amber:4: BUFFER 'buf': DATA has no END \\(the file ends at line 6\\)"
+  "truncated_command|truncated_command\\.amber:4: 'IDX' needs an index \\(the file ends here\\)"
+  "empty|empty\\.amber:1: not an AmberScript file"
+  "not_amberscript|not_amberscript\\.amber:1: not an AmberScript file"
+  "bad_value|bad_value\\.amber:4: BUFFER 'buf': '70000' is not a uint16 value"
+  "wrong_value_count|wrong_value_count\\.amber:3: BUFFER 'buf': 3 values are not a whole number of vec2<float>"
+  "undeclared_pipeline|undeclared_pipeline\\.amber:3: pipeline 'no_such_pipeline' is not declared"
+  "binding_type_mismatch|binding_type_mismatch\\.amber:12: BIND: the shaders declare \\(set 0, binding 0\\) 'B' as storage"
+  "nothing_bound|nothing_bound\\.amber:9: PIPELINE 'pipe': the shaders declare \\(set 1, binding 2\\) 'B', but nothing is bound there")
+set(run_malformed binding_type_mismatch nothing_bound)
+list(GET SQUALL_CONFORMANCE_BACKENDS 0 first_backend)
+foreach(m IN LISTS malformed)
+  string(FIND "${m}" "|" bar)
+  string(SUBSTRING "${m}" 0 ${bar} name)
+  math(EXPR from "${bar} + 1")
+  string(SUBSTRING "${m}" ${from} -1 regex)
+  set(device "")
+  if(name IN_LIST run_malformed)
+    set(device --backend ${first_backend})
+  endif()
+  add_test(NAME amber.malformed.${name}
+           COMMAND squall_amber_tests --gtest_filter=Amber.Script --script ${dir}/malformed/${name}.amber ${device}
+                   --expect-error "${regex}")
+  set_tests_properties(amber.malformed.${name} PROPERTIES LABELS "amber")
+endforeach()
+file(GLOB corpus RELATIVE ${dir}/malformed CONFIGURE_DEPENDS ${dir}/malformed/*.amber)
+list(LENGTH corpus corpus_files)
+list(LENGTH malformed corpus_tests)
+if(NOT corpus_files EQUAL corpus_tests)
+  message(FATAL_ERROR "tests/amber: ${corpus_files} files in malformed/ but ${corpus_tests} tests: give each file its expected error")
+endif()
+
+add_test(NAME amber.layout COMMAND squall_amber_tests --gtest_filter=AmberLayout.*)
+set_tests_properties(amber.layout PROPERTIES LABELS "amber")
+add_test(NAME amber.scripts_unchanged
+         COMMAND ${CMAKE_COMMAND} -DDIR=${dir}/scripts -P ${dir}/check_manifest.cmake)
+set_tests_properties(amber.scripts_unchanged PROPERTIES LABELS "amber")

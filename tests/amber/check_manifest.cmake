@@ -1,0 +1,25 @@
+# cmake -DDIR=<tests/amber/scripts> -P check_manifest.cmake
+# The third-party scripts are copies, byte for byte: each file's sha256 must be MANIFEST.tsv's
+# (the table gives the repository, commit and path each came from), and every .amber is listed.
+cmake_policy(SET CMP0057 NEW)  # if(IN_LIST)
+file(STRINGS ${DIR}/MANIFEST.tsv rows)
+list(POP_FRONT rows)  # the header
+set(listed "")
+foreach(row IN LISTS rows)
+  string(REPLACE "\t" ";" f "${row}")
+  list(GET f 0 name)
+  list(GET f 5 sha)
+  list(APPEND listed ${name})
+  file(SHA256 ${DIR}/${name} got)
+  if(NOT got STREQUAL sha)
+    message(FATAL_ERROR "${name}: sha256 ${got}, MANIFEST.tsv says ${sha}: the copy was changed")
+  endif()
+endforeach()
+file(GLOB present RELATIVE ${DIR} ${DIR}/*.amber)
+foreach(p IN LISTS present)
+  if(NOT p IN_LIST listed)
+    message(FATAL_ERROR "${p} is not in MANIFEST.tsv")
+  endif()
+endforeach()
+list(LENGTH listed n)
+message(STATUS "${n} scripts match MANIFEST.tsv")
