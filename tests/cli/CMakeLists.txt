@@ -137,3 +137,22 @@ if(SQUALL_CPU AND NOT report_backend STREQUAL "cpu")
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/report_half_way.cmake)
   set_tests_properties(report.a_failure_half_way_is_recorded PROPERTIES LABELS report)
 endif()
+
+# `squall amber` (README, "An outside suite"): per file passed / failed with the EXPECT's line,
+# values and largest difference / skipped naming why / error naming file and line; a closing
+# count per backend; exit status 1 when any file failed or erred.
+set(amber_dir ${CMAKE_SOURCE_DIR}/tests/amber)
+if(SQUALL_VULKAN)
+  squall_cli_test(amber_passes zero "  passed   [^\n]*amber-draw_rect.amber\nvulkan: 1 passed, 0 failed, 0 skipped"
+                  ARGS amber ${amber_dir}/scripts/amber-draw_rect.amber --backend vulkan)
+  squall_cli_test(amber_failure_exits_nonzero nonzero "  failed   [^\n]*image_off_by_one.amber\n[^\n]*image_off_by_one.amber:37: EXPECT failed: [^\n]*\n *pixel \\(0, 0\\) is \\(255, 0, 0, 255\\), expected \\(255, 0, 0, 254\\)[^\n]*largest difference 1 \\(of 255\\)\nvulkan: 0 passed, 1 failed, 0 skipped"
+                  ARGS amber ${amber_dir}/controls/image_off_by_one.amber --backend vulkan)
+  squall_cli_test(amber_malformed_is_an_error nonzero "  error    [^\n]*unknown_command.amber\n[^\n]*unknown_command.amber:5: unknown command 'DRAW_EVERYTHING'\nvulkan: 0 passed, 1 failed, 0 skipped"
+                  ARGS amber ${amber_dir}/malformed/unknown_command.amber --backend vulkan)
+  squall_cli_test(amber_missing_file nonzero "/nonexistent/x.amber: cannot open the file"
+                  ARGS amber /nonexistent/x.amber --backend vulkan)
+endif()
+if(SQUALL_OPENGL)
+  squall_cli_test(amber_skip_names_the_capability zero "  skipped  [^\n]*amber-compute_mat2x2.amber\n[^\n]*amber-compute_mat2x2.amber:64: RUN of a compute pipeline: this device has no compute \\(Capabilities::compute\\)\nopengl33: 0 passed, 0 failed, 1 skipped"
+                  ARGS amber ${amber_dir}/scripts/amber-compute_mat2x2.amber --backend opengl33)
+endif()

@@ -550,8 +550,9 @@ class Runner {
   }
 
   // DRAW_RECT: the rectangle in pixels to NDC (x_ndc = 2 x / width - 1, Vulkan's y down) as a
-  // triangle strip. DRAW_GRID: CELLS columns x rows of two triangles each, every triangle
-  // starting at its cell's top-left corner (the provoking vertex of flat outputs).
+  // triangle strip of a vec2 per corner. DRAW_GRID: CELLS columns x rows of two triangles each,
+  // every triangle starting at its cell's top-left corner, the provoking vertex of flat outputs
+  // (amber's draw_grid.amber expects each cell's colour from that corner).
   void drawGenerated(const Command& c) {
     const PipelineDecl& p = s_.pipelines[size_t(c.pipeline)];
     const float W = float(p.width), H = float(p.height);
@@ -561,7 +562,7 @@ class Runner {
     rhi::Topology topo = rhi::Topology::TriangleStrip;
     if (c.kind == Command::DrawRect) {
       const float x0 = nx(c.x), x1 = nx(c.x + c.w), y0 = ny(c.y), y1 = ny(c.y + c.h);
-      v = {x0, y0, x1, y0, x0, y1, x1, y1};
+      v = {x0, y1, x0, y0, x1, y1, x1, y0};  // amber's order (engine_vulkan.cc, DoDrawRect)
     } else {
       topo = rhi::Topology::Triangles;
       for (uint32_t r = 0; r < c.rows; ++r)
