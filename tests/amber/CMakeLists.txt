@@ -8,6 +8,7 @@
 #   amber.malformed.<name>            squall's malformed-script corpus (malformed/): each must be
 #                                     an error naming file and line, never a crash: "amber"
 #   amber.layout, amber.scripts_unchanged   std140/std430 layout rules; the copies' sha256
+#   amber.truncated_scripts           every script cut short at each line: an error at file:line
 #   ctest --test-dir build -L amber --output-on-failure
 find_package(GTest REQUIRED)
 add_executable(squall_amber_tests amber_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
@@ -111,6 +112,8 @@ endif()
 
 add_test(NAME amber.layout COMMAND squall_amber_tests --gtest_filter=AmberLayout.*)
 set_tests_properties(amber.layout PROPERTIES LABELS "amber")
+add_test(NAME amber.truncated_scripts COMMAND squall_amber_tests --gtest_filter=AmberRobustness.* --corpus ${dir}/scripts)
+set_tests_properties(amber.truncated_scripts PROPERTIES LABELS "amber")
 add_test(NAME amber.scripts_unchanged
          COMMAND ${CMAKE_COMMAND} -DDIR=${dir}/scripts -P ${dir}/check_manifest.cmake)
 set_tests_properties(amber.scripts_unchanged PROPERTIES LABELS "amber")

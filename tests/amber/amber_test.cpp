@@ -19,6 +19,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iostream>
 #include <regex>
 #include <string>
 
@@ -27,7 +30,7 @@ namespace {
 namespace amber = squall::amber;
 
 struct Args {
-  std::string script, backend, allowSkip, expectFailure, expectError;
+  std::string script, backend, allowSkip, expectFailure, expectError, corpus;
   bool expectErrorGiven = false, expectFailureGiven = false;
 } args;
 
@@ -71,6 +74,35 @@ TEST(Amber, Script) {
       FAIL() << "skipped, which this backend must not be for this script: " << r.message;
     case amber::Status::Failed: FAIL() << r.message;
   }
+}
+
+// Every script of the corpus cut short after each of its lines, and after a byte in the middle
+// of a line: each prefix parses, is skipped or is an Error naming the file and a line; never
+// another exception or a crash (under ASan/UBSan in build.sh's second stage).
+TEST(AmberRobustness, TruncatedScriptsAreErrorsNamingALine) {
+  if (args.corpus.empty()) GTEST_SKIP() << "no --corpus given";
+  size_t files = 0, prefixes = 0, errors = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(args.corpus)) {
+    if (entry.path().extension() != ".amber") continue;
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ++files;
+    std::vector<size_t> cuts;
+    for (size_t i = 0; i < text.size(); ++i)
+      if (text[i] == '\n') cuts.push_back(i + 1), cuts.push_back(i / 2 + 1);
+    for (const size_t cut : cuts) {
+      const std::string name = entry.path().filename().string();
+      ++prefixes;
+      try {
+        (void)amber::parseText(std::string_view(text).substr(0, cut), name);
+      } catch (const squall::Error& e) {
+        ++errors;
+        EXPECT_TRUE(matches(e.what(), "^" + name + ":[0-9]+: ")) << "cut at byte " << cut << ": " << e.what();
+      }
+    }
+  }
+  EXPECT_GT(files, 0u);
+  std::cout << files << " files, " << prefixes << " prefixes, " << errors << " errors\n";
 }
 
 // std140/std430 (GLSL 4.60, 7.6.2.2): offsets and strides worked out by hand from the rules.
@@ -136,6 +168,7 @@ int main(int argc, char** argv) {
     else if (k == "--allow-skip") args.allowSkip = v;
     else if (k == "--expect-failure") args.expectFailure = v, args.expectFailureGiven = true;
     else if (k == "--expect-error") args.expectError = v, args.expectErrorGiven = true;
+    else if (k == "--corpus") args.corpus = v;
     else {
       std::cerr << "squall_amber_tests: unknown argument " << k << "\n";
       return 2;
