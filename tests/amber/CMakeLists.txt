@@ -75,6 +75,7 @@ set(malformed
   "missing_end_pipeline|missing_end_pipeline\\.amber:9: PIPELINE 'pipe' has no END"
   "bind_undeclared_buffer|bind_undeclared_buffer\\.amber:12: BIND: buffer 'missing_buf' is not a declared BUFFER or IMAGE"
   "expect_outside_buffer|expect_outside_buffer\\.amber:6: EXPECT: 2 values from byte 12 reach past the end of 'buf' \\(4 x uint32, 16 bytes\\)"
+  "expect_outside_image|expect_outside_image\\.amber:17: EXPECT: the rectangle 30,30 size 4x4 is outside image 'fb' \\(32x32\\)"
   "expect_misaligned|expect_misaligned\\.amber:5: EXPECT: IDX 12 is not the offset of a value in 'buf'"
   "glsl_compile_error|glsl_compile_error\\.amber:3: SHADER 'frag' \\(GLSL\\) does not compile:\n.*glsl_compile_error\\.amber:8: ERROR: 'undeclared_value' : undeclared identifier"
   "spirv_asm_error|spirv_asm_error\\.amber:8: SHADER 'cs' \\(SPIRV-ASM\\) does not assemble: Invalid Opcode name 'OpFrobnicate'"

@@ -1079,8 +1079,9 @@ class Parser {
       if (b.width && c.offset + 4 * c.values.size() > size)
         fail(c.line, "EXPECT: " + std::to_string(c.values.size()) + " values from byte " + std::to_string(c.offset) +
                          " reach past the end of '" + b.name + "' (" + std::to_string(size) + " bytes)");
+      std::vector<std::byte> scratch(8);
       for (const auto& v : c.values)
-        if (double d; !parseDouble(v, d)) fail(c.line, "EXPECT: '" + v + "' is not a float value");
+        if (!writeValue(scratch, 0, Scalar::Float, v)) fail(c.line, "EXPECT: '" + v + "' is not a float value");
       return;
     }
     const Layout& l = b.layout;

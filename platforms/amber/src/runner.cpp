@@ -693,6 +693,12 @@ class Runner {
     const rhi::ImageData img = dev_.readTexture(texture(c.buffer, c.line));
     const bool unorm = b.format != ImageFormat::R32G32B32A32Sfloat && b.format != ImageFormat::D32Sfloat;
     if (b.format == ImageFormat::D32Sfloat) throw Error("EXPECT EQ_RGBA on depth buffer '" + b.name + "'");
+    // The parser checked the rectangle when the image's size was known; a FORMAT buffer sized by
+    // a pipeline declared after the EXPECT is checked here.
+    if (uint64_t(c.px) + c.pw > img.width || uint64_t(c.py) + c.ph > img.height)
+      throw Error("EXPECT: the rectangle " + std::to_string(c.px) + "," + std::to_string(c.py) + " size " +
+                  std::to_string(c.pw) + "x" + std::to_string(c.ph) + " is outside image '" + b.name + "' (" +
+                  std::to_string(img.width) + "x" + std::to_string(img.height) + ")");
     const double scale = unorm ? 255.0 : 1.0;  // messages in the script's units
     double tol[4] = {0.002, 0.002, 0.002, 0.002};
     bool pct[4] = {false, false, false, false};
