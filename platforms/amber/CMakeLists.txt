@@ -11,3 +11,8 @@ target_link_libraries(squall_amber
   PUBLIC squall::rhi
   PRIVATE squall::conformance glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
           SPIRV-Tools-static)
+# Debian's glslang is built without RTTI: UBSan's vptr check would need typeinfo of its classes
+# (TShader, TProgram), which the library does not have.
+if(SQUALL_SANITIZE MATCHES "undefined")
+  set_source_files_properties(src/shaders.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()

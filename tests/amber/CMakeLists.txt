@@ -2,6 +2,7 @@
 #   amber.<backend>.<script>          the 20 third-party scripts of scripts/ (copied unchanged from
 #                                     google/amber and VK-GL-CTS, MANIFEST.tsv), each on each
 #                                     backend built in: labels "amber;<backend>"
+#   amber.<backend>.own.<name>        squall's own scripts (own/) for commands the 20 do not use
 #   amber.<backend>.control.<name>    negative controls (controls/: a script with one EXPECT
 #                                     altered), which must fail with the line, the expected and
 #                                     actual values and the largest difference: "amber;<backend>"
@@ -20,6 +21,8 @@ set(dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(skip_regex "\\[  SKIPPED \\]")
 file(GLOB scripts RELATIVE ${dir}/scripts CONFIGURE_DEPENDS ${dir}/scripts/*.amber)
 list(SORT scripts)
+file(GLOB own_scripts RELATIVE ${dir}/own CONFIGURE_DEPENDS ${dir}/own/*.amber)
+list(SORT own_scripts)
 
 # Which skips a backend may report, and why (README.md, "squall amber", has the table):
 #   opengl33: GL 3.3 has no compute shaders and no storage buffers;
@@ -40,6 +43,15 @@ foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
     set_tests_properties(amber.${backend}.${stem} PROPERTIES LABELS "amber;${backend}"
                          SKIP_REGULAR_EXPRESSION "${skip_regex}")
   endforeach()
+  # squall's own scripts (own/) for what the twenty do not use: EQ_BUFFER, RMSE_BUFFER,
+  # EQ_HISTOGRAM_EMD_BUFFER, SERIES_FROM, FILL, LT/GE, DERIVE_PIPELINE.
+  foreach(s IN LISTS own_scripts)
+    get_filename_component(stem ${s} NAME_WE)
+    add_test(NAME amber.${backend}.own.${stem}
+             COMMAND squall_amber_tests --gtest_filter=Amber.Script --script ${dir}/own/${s} --backend ${backend} ${allow})
+    set_tests_properties(amber.${backend}.own.${stem} PROPERTIES LABELS "amber;${backend}"
+                         SKIP_REGULAR_EXPRESSION "${skip_regex}")
+  endforeach()
 endforeach()
 
 # Negative controls: "name|regex" (no ';' in a regex: it would split the CMake argument).
@@ -50,6 +62,8 @@ set(controls
   "depth_mapping|depth_mapping\\.amber:64: EXPECT failed: .*\n  value 0 \\(byte 0\\) is 0\\.6000000.*, expected == 0\\.3000000.*. largest difference 0\\.3000000"
   "gfz_compute_value|gfz_compute_value\\.amber:214: EXPECT failed: .*\n  value 0 \\(byte 0\\) is 42, expected == 41. 1 of 1 values fail. largest difference 1$"
   "gfz_image_colour|gfz_image_colour\\.amber:144: EXPECT failed: .*\n  pixel \\(0, 0\\) is \\(255, 0, 0, 255\\), expected \\(0, 255, 0, 255\\). 65536 of 65536 pixels differ. largest difference 255"
+  "compare_buffers_rmse|compare_buffers_rmse\\.amber:9: EXPECT failed: EXPECT a RMSE_BUFFER b TOLERANCE 0\\.09\n  RMSE 0\\.09999993.*, expected at most 0\\.09. largest difference 0\\.1000000"
+  "histogram_emd_differs|histogram_emd_differs\\.amber:39: EXPECT failed: .*\n  histogram EMD 0\\.249023438 \\(channel R\\), expected at most 0\\.001"
   "grid_cell|grid_cell\\.amber:55: EXPECT failed: .*\n  pixel \\(32, 0\\) is \\(255, 0, 0, 255\\), expected \\(0, 255, 255, 255\\). 1800 of 1800 pixels differ")
 foreach(backend IN ITEMS vulkan opengl)
   if(NOT backend IN_LIST SQUALL_CONFORMANCE_BACKENDS)

@@ -22,7 +22,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+// GCC 12 with ASan at -O1 reports -Wmaybe-uninitialized inside <regex>'s std::function (a false
+// positive in libstdc++, not in this file).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <regex>
+#pragma GCC diagnostic pop
 #include <string>
 
 namespace {

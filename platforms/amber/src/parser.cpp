@@ -1003,13 +1003,15 @@ class Parser {
     const BufferDecl& b = script_.buffers[size_t(c.buffer)];
     const Token k = word(t, "IDX or a comparison");
     if (k.text == "EQ_BUFFER" || k.text == "RMSE_BUFFER" || k.text == "EQ_HISTOGRAM_EMD_BUFFER") {
-      if (k.text == "EQ_HISTOGRAM_EMD_BUFFER") unsupported(k.line, "EXPECT ... EQ_HISTOGRAM_EMD_BUFFER");
-      c.kind = k.text == "EQ_BUFFER" ? Command::ExpectEqBuffer : Command::ExpectRmse;
+      c.kind = k.text == "EQ_BUFFER" ? Command::ExpectEqBuffer : k.text == "RMSE_BUFFER" ? Command::ExpectRmse : Command::ExpectEmd;
       c.other = bufferRef(word(t, "a buffer"), "EXPECT: buffer");
       const BufferDecl& o = script_.buffers[size_t(c.other)];
       if (b.isImage() != o.isImage() || (b.isImage() ? b.format != o.format : b.type.name != o.type.name))
         fail(t.line, "EXPECT " + k.text + ": '" + b.name + "' and '" + o.name + "' differ in type or format");
-      if (c.kind == Command::ExpectRmse) {
+      // amber's EMD compares 8-bit, four-channel images only (buffer.cc, CompareHistogramEMD).
+      if (c.kind == Command::ExpectEmd && (!b.isImage() || b.format == ImageFormat::D32Sfloat || b.format == ImageFormat::R32G32B32A32Sfloat))
+        fail(t.line, "EXPECT EQ_HISTOGRAM_EMD_BUFFER compares 8-bit four-channel images, and '" + b.name + "' is not one");
+      if (c.kind != Command::ExpectEqBuffer) {
         expectWord(t, "TOLERANCE");
         tolerances(t, c);
       }

@@ -521,6 +521,7 @@ class Runner {
       case Command::ExpectImage: return expectImage(c);
       case Command::ExpectEqBuffer:
       case Command::ExpectRmse: return expectCompareBuffers(c);
+      case Command::ExpectEmd: return expectHistogramEmd(c);
     }
     return {};
   }
@@ -785,6 +786,34 @@ class Runner {
     if (rmse <= c.tolerances[0].value) return {};
     return located(c.line, "EXPECT failed: " + c.text + "\n  RMSE " + fmt(rmse) + ", expected at most " +
                                fmt(c.tolerances[0].value) + "; largest difference " + fmt(largest));
+  }
+
+  // ---- EXPECT a EQ_HISTOGRAM_EMD_BUFFER b TOLERANCE t (amber's buffer.cc): per channel, the
+  // earth mover's distance between the two images' 256-bin histograms, each normalised by its
+  // pixel count: the sum over bins of |cumulative difference|, divided by 256 so it lies in
+  // 0..1; the largest over R, G, B, A must be at most t.
+  std::optional<std::string> expectHistogramEmd(const Command& c) {
+    const rhi::ImageData x = dev_.readTexture(texture(c.buffer, c.line)), y = dev_.readTexture(texture(c.other, c.line));
+    const size_t nx = size_t(x.width) * x.height, ny = size_t(y.width) * y.height;
+    if (!nx || !ny || x.bytes.size() != nx * 4 || y.bytes.size() != ny * 4)
+      throw Error("EXPECT EQ_HISTOGRAM_EMD_BUFFER: the images are not 8-bit four-channel images");
+    double largest = 0;
+    int worst = 0;
+    for (int ch = 0; ch < 4; ++ch) {
+      std::array<double, 256> hx{}, hy{};
+      for (size_t i = 0; i < nx; ++i) hx[uint8_t(x.bytes[i * 4 + size_t(ch)])] += 1.0 / double(nx);
+      for (size_t i = 0; i < ny; ++i) hy[uint8_t(y.bytes[i * 4 + size_t(ch)])] += 1.0 / double(ny);
+      double carried = 0, cost = 0;
+      for (size_t bin = 0; bin < 256; ++bin) {
+        carried += hx[bin] - hy[bin];
+        cost += std::fabs(carried);
+      }
+      const double emd = cost / 256.0;
+      if (emd > largest) largest = emd, worst = ch;
+    }
+    if (largest <= c.tolerances[0].value) return {};
+    return located(c.line, "EXPECT failed: " + c.text + "\n  histogram EMD " + fmt(largest) + " (channel " + "RGBA"[worst] +
+                               "), expected at most " + fmt(c.tolerances[0].value));
   }
 
   const Script& s_;

@@ -95,7 +95,7 @@ struct Tolerance {
 };
 
 struct Command {
-  enum Kind { SetClearColor, SetClearDepth, Clear, Compute, DrawRect, DrawGrid, DrawArray, ExpectBuffer, ExpectImage, ExpectEqBuffer, ExpectRmse };
+  enum Kind { SetClearColor, SetClearDepth, Clear, Compute, DrawRect, DrawGrid, DrawArray, ExpectBuffer, ExpectImage, ExpectEqBuffer, ExpectRmse, ExpectEmd };
   Kind kind = Clear;
   int line = 0;
   int pipeline = -1;
