@@ -178,10 +178,11 @@ case "$mode" in
     # none is suppressed. Only the executables of the tests it runs are built. The frame tests
     # (label frame) are left out here: each takes minutes under TSan on two cores; TSan sees
     # whole frames through `squall render` on cpu instead, a small frame and two rain frames
-    # (tests/cli, labels cli and cpu).
+    # (tests/cli, labels cli and cpu). squall_amber_tests: the Amber scripts on cpu (label cpu;
+    # skipped but for those without shaders until issue #18).
     stage tsan-build build build-tsan -DSQUALL_SANITIZE=thread -DSQUALL_CPU=ON -DSQUALL_VULKAN=OFF -DSQUALL_OPENGL=OFF \
       -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
-      -- squall_conformance_tests squall_device_tests squall_cpu_tests squall_rain_tests squall
+      -- squall_conformance_tests squall_device_tests squall_cpu_tests squall_rain_tests squall_amber_tests squall
     TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
       stage tsan-tests ctest_stage build-tsan -L cpu -LE frame --timeout 900
     ;;

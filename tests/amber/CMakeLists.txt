@@ -102,8 +102,14 @@ set(malformed
   "undeclared_pipeline|undeclared_pipeline\\.amber:3: pipeline 'no_such_pipeline' is not declared"
   "binding_type_mismatch|binding_type_mismatch\\.amber:12: BIND: the shaders declare \\(set 0, binding 0\\) 'B' as storage"
   "nothing_bound|nothing_bound\\.amber:9: PIPELINE 'pipe': the shaders declare \\(set 1, binding 2\\) 'B', but nothing is bound there")
+# Those two need a backend that runs a script's shaders (not cpu until issue #18).
 set(run_malformed binding_type_mismatch nothing_bound)
-list(GET SQUALL_CONFORMANCE_BACKENDS 0 first_backend)
+set(run_backend "")
+foreach(b IN ITEMS vulkan opengl opengl33)
+  if(b IN_LIST SQUALL_CONFORMANCE_BACKENDS AND NOT run_backend)
+    set(run_backend ${b})
+  endif()
+endforeach()
 foreach(m IN LISTS malformed)
   string(FIND "${m}" "|" bar)
   string(SUBSTRING "${m}" 0 ${bar} name)
@@ -111,7 +117,10 @@ foreach(m IN LISTS malformed)
   string(SUBSTRING "${m}" ${from} -1 regex)
   set(device "")
   if(name IN_LIST run_malformed)
-    set(device --backend ${first_backend})
+    if(NOT run_backend)
+      continue()
+    endif()
+    set(device --backend ${run_backend})
   endif()
   add_test(NAME amber.malformed.${name}
            COMMAND squall_amber_tests --gtest_filter=Amber.Script --script ${dir}/malformed/${name}.amber ${device}
