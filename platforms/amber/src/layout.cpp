@@ -1,7 +1,6 @@
 #include "layout.h"
 
 #include <algorithm>
-#include <charconv>
 
 namespace squall::amber {
 namespace {

@@ -624,10 +624,10 @@ class Parser {
       name = word(t, "a pipeline name");
       expectWord(t, "FROM");
       const Token parent = word(t, "a parent pipeline");
+      // Everything of the parent (shaders, bindings, sizes, DEPTH, VIEWPORT); its attachments
+      // are worked out again from the bindings at END (finishPipeline), so a parent's default
+      // framebuffer stays the parent's and the derived pipeline gets its own.
       p = script_.pipelines[size_t(pipelineRef(parent))];
-      // The parent's own default framebuffer stays the parent's; the derived one makes its own.
-      if (!p.colors.empty() && p.colors[0] >= 0 && script_.buffers[size_t(p.colors[0])].name.starts_with(p.name + "."))
-        p.colors.clear();
     }
     checkNewName(name, "PIPELINE");
     p.name = name.text;

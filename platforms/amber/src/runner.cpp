@@ -187,7 +187,6 @@ class Runner {
       checkCapabilities();
       createResources();
       for (const Command& c : s_.commands) {
-        line_ = c.line;
         try {
           if (auto failure = execute(c)) return {Status::Failed, *failure};
         } catch (const SkipRun&) {
@@ -230,11 +229,12 @@ class Runner {
       if (!(c.*(it->second))) skip(line, "DEVICE_FEATURE " + name + ": this device lacks it");
     }
     for (const auto& [name, line] : s_.extensions) {
-      // VK_KHR_shader_terminate_invocation: OpTerminateInvocation (SPV_KHR_terminate_invocation).
-      // squall's Vulkan backend creates Vulkan 1.3 devices, where it is core; SPIRV-Cross writes
-      // it as GLSL's discard for GL.
-      if (name == "VK_KHR_shader_terminate_invocation") continue;  // TODO capability
-      if (name == "VK_KHR_shader_terminate_invocation") skip(line, "DEVICE_EXTENSION " + name + ": this device lacks it (Capabilities::terminateInvocation)");
+      // VK_KHR_shader_terminate_invocation (OpTerminateInvocation, SPV_KHR_terminate_invocation)
+      // is taken as supported on every backend: core in Vulkan 1.3, the version squall's Vulkan
+      // backend creates on lavapipe, and SPIRV-Cross writes it as GLSL's discard for GL. (On a
+      // Vulkan 1.2 driver the backend does not enable the extension; the validation layer, on in
+      // every test, would report the module. A capability for it is left to the Vulkan backend.)
+      if (name == "VK_KHR_shader_terminate_invocation") continue;
       skip(line, "DEVICE_EXTENSION " + name + " has no squall capability to map to");
     }
   }
@@ -301,7 +301,6 @@ class Runner {
     textures_.resize(s_.buffers.size());
     for (size_t i = 0; i < s_.buffers.size(); ++i) {
       const BufferDecl& b = s_.buffers[i];
-      line_ = b.line;
       try {
         if (!b.isImage()) {
           buffers_[i] = dev_.createBuffer({.size = b.bytes.size(), .usage = usage[i], .name = b.name}, b.bytes);
@@ -375,7 +374,7 @@ class Runner {
 
   // The rhi pipeline of a script pipeline for one kind of draw: DRAW_RECT/DRAW_GRID feed a vec2
   // at location 0 (amber_script.md; README "squall amber"), DRAW_ARRAY the VERTEX_DATA buffers.
-  rhi::Pipeline pipeline(int index, bool generated, rhi::Topology topology, int line) {
+  rhi::Pipeline pipeline(int index, bool generated, rhi::Topology topology) {
     const auto key = std::make_tuple(index, generated, int(topology));
     if (auto it = pipelines_.find(key); it != pipelines_.end()) return it->second;
     const PipelineDecl& p = s_.pipelines[size_t(index)];
@@ -409,7 +408,6 @@ class Runner {
       }
       h = dev_.createPipeline(d);
     }
-    (void)line;
     pipelines_[key] = h;
     return h;
   }
@@ -504,7 +502,7 @@ class Runner {
         return {};
       }
       case Command::Compute: {
-        const rhi::Pipeline h = pipeline(c.pipeline, false, rhi::Topology::Triangles, c.line);
+        const rhi::Pipeline h = pipeline(c.pipeline, false, rhi::Topology::Triangles);
         rhi::CommandList cmd = dev_.commands("amber: RUN");
         cmd.beginPass(s_.pipelines[size_t(c.pipeline)].name);
         cmd.setPipeline(h);
@@ -574,7 +572,7 @@ class Runner {
           v.insert(v.end(), std::begin(tri), std::end(tri));
         }
     }
-    const rhi::Pipeline h = pipeline(c.pipeline, true, topo, c.line);
+    const rhi::Pipeline h = pipeline(c.pipeline, true, topo);
     const rhi::Buffer vb = transient(rhi::bytesOf(v), rhi::kBufferVertex, "amber: generated vertices");
     draw(c, h, {vb}, {}, rhi::IndexType::Uint32, uint32_t(v.size() / 2), 0);
     dev_.destroy(vb);
@@ -588,7 +586,7 @@ class Runner {
       vbs.push_back(buffers_[size_t(v.buffer)]);
       if (!v.perInstance) vertexCount = std::min(vertexCount, s_.buffers[size_t(v.buffer)].elements);
     }
-    const rhi::Pipeline h = pipeline(c.pipeline, false, rhiTopology(c.topology), c.line);
+    const rhi::Pipeline h = pipeline(c.pipeline, false, rhiTopology(c.topology));
     rhi::Buffer index;
     rhi::IndexType indexType = rhi::IndexType::Uint32;
     uint64_t available = vertexCount;
@@ -818,7 +816,6 @@ class Runner {
 
   const Script& s_;
   rhi::Device& dev_;
-  int line_ = 0;
   std::vector<rhi::ShaderReflection> reflections_;
   std::vector<rhi::Buffer> buffers_;
   std::vector<rhi::Texture> textures_;
