@@ -142,6 +142,7 @@ endif()
 # values and largest difference / skipped naming why / error naming file and line; a closing
 # count per backend; exit status 1 when any file failed or erred.
 set(amber_dir ${CMAKE_SOURCE_DIR}/tests/amber)
+file(GLOB amber_scripts CONFIGURE_DEPENDS ${amber_dir}/scripts/*.amber)
 if(SQUALL_VULKAN)
   squall_cli_test(amber_passes zero "  passed   [^\n]*amber-draw_rect.amber\nvulkan: 1 passed, 0 failed, 0 skipped"
                   ARGS amber ${amber_dir}/scripts/amber-draw_rect.amber --backend vulkan)
@@ -153,6 +154,11 @@ if(SQUALL_VULKAN)
                   ARGS amber /nonexistent/x.amber --backend vulkan)
 endif()
 if(SQUALL_OPENGL)
+  # The GL backends on the other context platform (the ctest amber tests run on OSMesa, the default).
+  squall_cli_test(amber_scripts_on_egl_opengl zero "opengl \\(llvmpipe[^\n]*EGL[^\n]*\n.*opengl: 20 passed, 0 failed, 0 skipped"
+                  ARGS amber ${amber_scripts} --backend opengl --platform egl)
+  squall_cli_test(amber_scripts_on_egl_opengl33 zero "opengl33 \\(llvmpipe[^\n]*EGL[^\n]*\n.*opengl33: 16 passed, 0 failed, 4 skipped"
+                  ARGS amber ${amber_scripts} --backend opengl33 --platform egl)
   squall_cli_test(amber_skip_names_the_capability zero "  skipped  [^\n]*amber-compute_mat2x2.amber\n[^\n]*amber-compute_mat2x2.amber:64: RUN of a compute pipeline: this device has no compute \\(Capabilities::compute\\)\nopengl33: 0 passed, 0 failed, 1 skipped"
                   ARGS amber ${amber_dir}/scripts/amber-compute_mat2x2.amber --backend opengl33)
 endif()
