@@ -64,6 +64,8 @@ set(controls
   "gfz_image_colour|gfz_image_colour\\.amber:144: EXPECT failed: .*\n  pixel \\(0, 0\\) is \\(255, 0, 0, 255\\), expected \\(0, 255, 0, 255\\). 65536 of 65536 pixels differ. largest difference 255"
   "compare_buffers_rmse|compare_buffers_rmse\\.amber:9: EXPECT failed: EXPECT a RMSE_BUFFER b TOLERANCE 0\\.09\n  RMSE 0\\.09999993.*, expected at most 0\\.09. largest difference 0\\.1000000"
   "histogram_emd_differs|histogram_emd_differs\\.amber:39: EXPECT failed: .*\n  histogram EMD 0\\.249023438 \\(channel R\\), expected at most 0\\.001"
+  "depth_compare_always|depth_compare_always\\.amber:53: EXPECT failed: EXPECT fb IDX 0 0 SIZE 48 64 EQ_RGBA 0 255 0 255\n  pixel \\(16, 0\\) is \\(255, 0, 0, 255\\), expected \\(0, 255, 0, 255\\). 2048 of 3072 pixels differ. largest difference 255"
+  "repeat_four|repeat_four\\.amber:24: EXPECT failed: EXPECT counters IDX 0 EQ 5 10\n  value 0 \\(byte 0\\) is 4, expected == 5. 2 of 2 values fail. largest difference 2"
   "grid_cell|grid_cell\\.amber:55: EXPECT failed: .*\n  pixel \\(32, 0\\) is \\(255, 0, 0, 255\\), expected \\(0, 255, 255, 255\\). 1800 of 1800 pixels differ")
 foreach(backend IN ITEMS vulkan opengl)
   if(NOT backend IN_LIST SQUALL_CONFORMANCE_BACKENDS)
