@@ -28,7 +28,8 @@ float cellSample(uint32_t frame) {
 // one frame nothing of the old volume is worth keeping.
 bool cameraCut(const glm::vec3& prevPosition, const glm::vec3& prevForward, const glm::vec3& position,
                const glm::vec3& forward) {
-  return glm::distance(prevPosition, position) > 10.0f || glm::dot(prevForward, forward) < std::cos(glm::radians(30.0f));
+  return glm::distance(prevPosition, position) > 10.0f ||
+         glm::dot(prevForward, forward) < std::cos(glm::radians(30.0f));
 }
 
 struct Settings {
@@ -106,7 +107,8 @@ class FogModule final : public Fog {
     const glm::vec3 position(ctx_.uniforms.cameraPosition), forward(ctx_.uniforms.cameraForward);
     time_ += ctx_.dt;
     u_.phase.z = float(time_);
-    const bool cut = !havePrevious_ || cameraCut(glm::vec3(u_.prevCamera), glm::vec3(u_.prevForward), position, forward);
+    const bool cut =
+        !havePrevious_ || cameraCut(glm::vec3(u_.prevCamera), glm::vec3(u_.prevForward), position, forward);
     if (cut) accumulated_ = 0;
     // The history's weight: n / (n + 1), the running mean of the n frames before this one. While
     // the camera and the medium stay still, n grows without bound, so the history converges to
@@ -131,7 +133,8 @@ class FogModule final : public Fog {
   }
 
   void addPasses(Phase phase, FrameGraph& graph, FrameResources& resources) override {
-    if (phase == Phase::Screen && s_.froxels) resources.put(product::kFogIntegral, addVolume(graph, resources.find(product::kShadowMap)));
+    if (phase == Phase::Screen && s_.froxels)
+      resources.put(product::kFogIntegral, addVolume(graph, resources.find(product::kShadowMap)));
     if (phase != Phase::Composite) return;
     const GraphTexture radiance = resources.get(product::kRadiance, passName());
     const GraphTexture depth = resources.get(product::kSceneDepth, passName());
@@ -212,7 +215,8 @@ class FogModule final : public Fog {
                       .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
                       .name = "radiance.fogged"});
       return [this, radiance, depth, out, integral](PassContext& p) {
-        p.cmd.beginRenderPass({.name = passName(), .colors = {{.texture = p.texture(out), .load = rhi::LoadOp::DontCare}}});
+        p.cmd.beginRenderPass(
+            {.name = passName(), .colors = {{.texture = p.texture(out), .load = rhi::LoadOp::DontCare}}});
         p.cmd.setPipeline(apply_);
         p.cmd.setUniforms("FrameUniforms", ctx_.uniforms);
         p.cmd.bindTexture("radiance", p.texture(radiance), ctx_.pointClamp);
@@ -259,9 +263,11 @@ void declareKeys(TierSchema& s) {
   s.addInt("fog", "height", 8, 360, "froxel cells down the screen");
   s.addInt("fog", "slices", 8, 256, "depth slices of the froxel volume");
   s.addFloat("fog", "range", 10, 1000, "view-axis depth (m) the volume reaches; beyond it, nothing more is fogged");
-  s.addFloat("fog", "distribution", 1, 4, "slice boundary s at range (s / slices)^distribution: 1 uniform, above 1 denser near");
+  s.addFloat("fog", "distribution", 1, 4,
+             "slice boundary s at range (s / slices)^distribution: 1 uniform, above 1 denser near");
   s.addInt("fog", "history_frames", 1, 64,
-           "frames the temporal history averages while the camera or the medium moves (still: all since; 1: none, no jitter)");
+           "frames the temporal history averages while the camera or the medium moves (still: all since; 1: none, no "
+           "jitter)");
   s.addEnum("fog", "format", {{.name = "rgba16f"}, {.name = "rgba32f"}}, "texel format of the froxel volumes");
 }
 
@@ -319,7 +325,8 @@ float FogGrid::sliceDepth(float s) const { return range * std::pow(s / float(sli
 FogIntegrator::FogIntegrator(rhi::Device& device, rhi::Format format) {
   if (format != rhi::Format::RGBA16F && format != rhi::Format::RGBA32F)
     throw Error(std::string("FogIntegrator: volumes are rgba16f or rgba32f, not ") + rhi::formatInfo(format).name);
-  shader_ = loadShader(device, shaders::squall_pass_shaders(), std::string("fog/fog_integrate_") + formatName(format) + ".comp");
+  shader_ = loadShader(device, shaders::squall_pass_shaders(),
+                       std::string("fog/fog_integrate_") + formatName(format) + ".comp");
   pipeline_ = {device, device.createPipeline(rhi::ComputePipelineDesc{.compute = shader_, .name = "fog_integrate"})};
   point_ = {device, device.createSampler({.addressU = rhi::AddressMode::ClampToEdge,
                                           .addressV = rhi::AddressMode::ClampToEdge,

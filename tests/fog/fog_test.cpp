@@ -18,13 +18,12 @@
 //   - no fog in the weather: no fog pass declared, nothing allocated;
 //   - the fogged town agrees with vulkan's on the other backends.
 // Tests with the volume skip on devices without compute (opengl33 gets the analytic fog).
-#include <squall/techniques/fog.h>
-#include <squall/test/device.h>
-
 #include <gtest/gtest.h>
 #include <squall/backends.h>
 #include <squall/conformance.h>
+#include <squall/techniques/fog.h>
 #include <squall/techniques/frame.h>
+#include <squall/test/device.h>
 
 #include <algorithm>
 #include <cmath>
@@ -113,12 +112,14 @@ class FogTest : public ::testing::TestWithParam<std::string> {
 TEST_P(FogTest, IntegrationIsExactForAHomogeneousMedium) {
   if (!hasVolume()) GTEST_SKIP() << GetParam() << " has no compute with rgba32f storage";
   rhi::Device& dev = *device_;
-  const Camera camera{.position = {1, 3, -2}, .target = {4, 1, 30}, .fovYDegrees = 60, .nearPlane = 0.5f, .farPlane = 500};
+  const Camera camera{
+      .position = {1, 3, -2}, .target = {4, 1, 30}, .fovYDegrees = 60, .nearPlane = 0.5f, .farPlane = 500};
   const FogGrid base{.width = 16, .height = 9, .range = 100, .distribution = 2};
   FrameUniforms frame{};
   {
     const glm::mat4 view = glm::lookAt(camera.position, camera.target, glm::vec3(0, 1, 0));
-    glm::mat4 proj = glm::perspectiveRH_ZO(glm::radians(camera.fovYDegrees), 16.0f / 9, camera.nearPlane, camera.farPlane);
+    glm::mat4 proj =
+        glm::perspectiveRH_ZO(glm::radians(camera.fovYDegrees), 16.0f / 9, camera.nearPlane, camera.farPlane);
     proj[1][1] = -proj[1][1];
     frame.invViewProj = glm::inverse(proj * view);
     frame.cameraPosition = glm::vec4(camera.position, 1);
@@ -162,8 +163,8 @@ TEST_P(FogTest, IntegrationIsExactForAHomogeneousMedium) {
               const double err = std::abs(got[c] - light[c]);
               worstL = std::max(worstL, err / (light[c] + 1e-30));
               ASSERT_LE(err, 2e-5 * light[c] + 1e-7 * source[c] * l)
-                  << GetParam() << " " << slices << " slices, sigma " << sigma << ", texel " << i << "," << j << "," << s
-                  << " channel " << c << ": " << got[c] << " against " << light[c];
+                  << GetParam() << " " << slices << " slices, sigma " << sigma << ", texel " << i << "," << j << ","
+                  << s << " channel " << c << ": " << got[c] << " against " << light[c];
             }
             const double errT = std::abs(got.w - t);
             worstT = std::max(worstT, errT / (t + 1e-30));
@@ -181,8 +182,8 @@ TEST_P(FogTest, IntegrationIsExactForAHomogeneousMedium) {
 // ---------------------------------------------------------------------------------------------
 // The phase function the tests expect is normalized: its integral over the sphere, by the
 // midpoint rule in cos theta (2,000,000 intervals: at g = 0.95 the peak is narrow, and 20,000
-// leave 1.8e-4; the error falls as 1 / n^2, below 2e-8 here), is 1. (A public sample of this technique writes 1.0/4.0*PI, pi/4 where 1/(4 pi)
-// is meant: 9.87 times too much.)
+// leave 1.8e-4; the error falls as 1 / n^2, below 2e-8 here), is 1. (A public sample of this technique
+// writes 1.0/4.0*PI, pi/4 where 1/(4 pi) is meant: 9.87 times too much.)
 TEST(FogPhase, HenyeyGreensteinIntegratesToOne) {
   for (const double g : {-0.9, -0.3, 0.0, 0.5, 0.8, 0.95}) {
     const int n = 2000000;
@@ -210,16 +211,19 @@ TEST_P(FogTest, MediumIsTheLightingModelOfEachFroxel) {
     ASSERT_TRUE(fog->froxels());
     const Volume v = readVolume(*device_, fog->medium());
     const SunSky& sky = r.sky();
-    const glm::dvec3 sunDir(sky.sunDirection), sun = sky.sunLuminance > 0 ? glm::dvec3(sky.sunIlluminance) : glm::dvec3(0);
+    const glm::dvec3 sunDir(sky.sunDirection),
+        sun = sky.sunLuminance > 0 ? glm::dvec3(sky.sunIlluminance) : glm::dvec3(0);
     double worst = 0;
     for (uint32_t j = 0; j < v.height; ++j)
       for (uint32_t i = 0; i < v.width; ++i) {
         const glm::dvec3 ray = cellRay(scene.camera, fog->grid(), i, j);
-        const glm::dvec3 lin = sun * henyeyGreenstein(glm::dot(sunDir, ray), fw.anisotropy) + glm::dvec3(sky.skyAmbient);
+        const glm::dvec3 lin =
+            sun * henyeyGreenstein(glm::dot(sunDir, ray), fw.anisotropy) + glm::dvec3(sky.skyAmbient);
         const glm::dvec3 expected = double(fw.albedo) * fw.density * lin;
         for (uint32_t s = 0; s < v.slices; s += 7) {
           const glm::dvec4& m = v.at(i, j, s);
-          ASSERT_NEAR(m.w, fw.density, 1e-7) << GetParam() << " hour " << hour << " texel " << i << "," << j << "," << s;
+          ASSERT_NEAR(m.w, fw.density, 1e-7)
+              << GetParam() << " hour " << hour << " texel " << i << "," << j << "," << s;
           for (int c = 0; c < 3; ++c) {
             worst = std::max(worst, std::abs(m[c] / expected[c] - 1));
             ASSERT_NEAR(m[c], expected[c], 0.01 * expected[c])
@@ -250,12 +254,14 @@ TEST_P(FogTest, DeepFogTendsToAlbedoTimesTheInScatteredLight) {
     for (uint32_t j = 0; j < v.height; j += 3)
       for (uint32_t i = 0; i < v.width; i += 3) {
         const glm::dvec3 ray = cellRay(scene.camera, fog->grid(), i, j);
-        const glm::dvec3 lin = glm::dvec3(sky.sunIlluminance) * henyeyGreenstein(glm::dot(glm::dvec3(sky.sunDirection), ray), 0.3) +
-                               glm::dvec3(sky.skyAmbient);
+        const glm::dvec3 lin =
+            glm::dvec3(sky.sunIlluminance) * henyeyGreenstein(glm::dot(glm::dvec3(sky.sunDirection), ray), 0.3) +
+            glm::dvec3(sky.skyAmbient);
         const glm::dvec4& end = v.at(i, j, v.slices - 1);
         EXPECT_LT(end.w, 1e-15) << GetParam() << " density " << density;
         for (int c = 0; c < 3; ++c)
-          ASSERT_NEAR(end[c], 0.7 * lin[c], 0.01 * 0.7 * lin[c]) << GetParam() << " density " << density << " cell " << i << "," << j;
+          ASSERT_NEAR(end[c], 0.7 * lin[c], 0.01 * 0.7 * lin[c])
+              << GetParam() << " density " << density << " cell " << i << "," << j;
       }
   }
 }
@@ -278,8 +284,8 @@ TEST_P(FogTest, FoggedSkyIsTheClosedFormOfHeightFog) {
   for (const char* method : {"froxels", "analytic"}) {
     if (std::string(method) == "froxels" && !hasVolume()) continue;
     const Scene scene = emptyWorld(9, fw);
-    Renderer r(*device_, scene, tier({std::string("fog.method=") + method, "fog.history_frames=1", "fog.slices=128"}), size,
-               {.keepRadiance = true});
+    Renderer r(*device_, scene, tier({std::string("fog.method=") + method, "fog.history_frames=1", "fog.slices=128"}),
+               size, {.keepRadiance = true});
     r.render();
     const conformance::Image fogged = conformance::decodeImage(r.readRadiance());
     const SunSky& sky = r.sky();
@@ -292,13 +298,15 @@ TEST_P(FogTest, FoggedSkyIsTheClosedFormOfHeightFog) {
         const double a = k * u.y * l;
         const double tau = fw.density * std::exp(-k * (c - fw.height)) * l * (a == 0 ? 1 : -std::expm1(-a) / a);
         const double t = std::exp(-tau);
-        const glm::dvec3 lin = glm::dvec3(sky.sunIlluminance) * henyeyGreenstein(glm::dot(glm::dvec3(sky.sunDirection), u), 0.5) +
-                               glm::dvec3(sky.skyAmbient);
+        const glm::dvec3 lin =
+            glm::dvec3(sky.sunIlluminance) * henyeyGreenstein(glm::dot(glm::dvec3(sky.sunDirection), u), 0.5) +
+            glm::dvec3(sky.skyAmbient);
         for (int ch = 0; ch < 3; ++ch) {
           const double expected = base.at(x, y, ch) * t + fw.albedo * lin[ch] * (1 - t);
           const double got = fogged.at(x, y, ch);
           worst = std::max(worst, std::abs(got / expected - 1));
-          ASSERT_NEAR(got, expected, tolerance * expected) << GetParam() << " " << method << " pixel " << x << "," << y << " channel " << ch;
+          ASSERT_NEAR(got, expected, tolerance * expected)
+              << GetParam() << " " << method << " pixel " << x << "," << y << " channel " << ch;
         }
       }
     std::printf("%s %s: worst relative error of the fogged sky %.2e\n", GetParam().c_str(), method, worst);
@@ -336,7 +344,8 @@ TEST_P(FogTest, TemporalHistoryConvergesToTheCellMean) {
         for (uint32_t s = 0; s < v.slices; ++s) {
           const double t0 = g.sliceDepth(float(s)) * stretch, t1 = g.sliceDepth(float(s + 1)) * stretch;
           const double y0 = scene.camera.position.y + u.y * t0, a = fw.falloff * u.y * (t1 - t0);
-          const double mean = fw.density * std::exp(-fw.falloff * (y0 - fw.height)) * (a == 0 ? 1 : -std::expm1(-a) / a);
+          const double mean =
+              fw.density * std::exp(-fw.falloff * (y0 - fw.height)) * (a == 0 ? 1 : -std::expm1(-a) / a);
           if (mean > 1000) continue;  // beyond the volume's cap
           worst = std::max(worst, std::abs(v.at(i, j, s).w / mean - 1));
         }
@@ -352,8 +361,9 @@ TEST_P(FogTest, TemporalHistoryConvergesToTheCellMean) {
   const double after16 = worstError(temporal);
   for (int f = 16; f < 64; ++f) temporal.render();
   const double after64 = worstError(temporal);
-  std::printf("%s: worst relative error of a cell's extinction: one middle sample %.3e, 16 frames %.3e, 64 frames %.3e\n",
-              GetParam().c_str(), midpoint, after16, after64);
+  std::printf(
+      "%s: worst relative error of a cell's extinction: one middle sample %.3e, 16 frames %.3e, 64 frames %.3e\n",
+      GetParam().c_str(), midpoint, after16, after64);
   EXPECT_GT(midpoint, 1e-3) << "the case must be hard enough for the midpoint rule to show";
   EXPECT_LT(after16, midpoint / 100);
   EXPECT_LT(after64, midpoint / 100);
@@ -451,7 +461,8 @@ TEST_P(FogTest, ShadowedFogAgainstAHostRayMarch) {
     const glm::vec3 c[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z},
                             {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
     for (const glm::vec3& p : c) box.vertices.push_back({.position = p, .normal = {0, 1, 0}});
-    box.indices = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 3, 7, 6, 3, 6, 2, 0, 4, 7, 0, 7, 3, 1, 2, 6, 1, 6, 5};
+    box.indices = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4,
+                   3, 7, 6, 3, 6, 2, 0, 4, 7, 0, 7, 3, 1, 2, 6, 1, 6, 5};
     box.boundsMin = lo;
     box.boundsMax = hi;
     scene.meshes.push_back(box);
@@ -464,8 +475,8 @@ TEST_P(FogTest, ShadowedFogAgainstAHostRayMarch) {
   scene.camera.target = {0, 6, 40};
   const double step = 0.02;
   for (const uint32_t slices : {64u, 128u}) {
-    Renderer r(*device_, scene, tier({"fog.history_frames=1", "fog.slices=" + std::to_string(slices), "shadow.size=2048"}),
-               {64, 36});
+    Renderer r(*device_, scene,
+               tier({"fog.history_frames=1", "fog.slices=" + std::to_string(slices), "shadow.size=2048"}), {64, 36});
     r.render();
     const Fog* fog = fogOf(r);
     const FogGrid& g = fog->grid();
@@ -504,7 +515,8 @@ TEST_P(FogTest, ShadowedFogAgainstAHostRayMarch) {
         if (slices == 128 && i % 9 == 0 && j % 9 == 0) {  // the reference's own error: half the step
           const std::vector<glm::dvec4> fine = march(i, j, step / 2);
           for (size_t k = 0; k < ref.size(); ++k)
-            stepError = std::max(stepError, std::abs((ref[k].x + ref[k].y + ref[k].z) / (fine[k].x + fine[k].y + fine[k].z) - 1));
+            stepError = std::max(stepError,
+                                 std::abs((ref[k].x + ref[k].y + ref[k].z) / (fine[k].x + fine[k].y + fine[k].z) - 1));
         }
         for (size_t k = 0; k < ref.size(); ++k) {
           const glm::dvec4& got = v.at(i, j, uint32_t(8 * k + 7));
@@ -519,9 +531,10 @@ TEST_P(FogTest, ShadowedFogAgainstAHostRayMarch) {
       EXPECT_LT(stepError, 1e-3);
     }
     const double meanL = sumL / double(n), meanT = sumT / double(n);
-    std::printf("%s %u slices: against the host ray-march, mean relative error of the in-scattered light %.4f, "
-                "of the transmittance %.5f (%zu samples)\n",
-                GetParam().c_str(), slices, meanL, meanT, n);
+    std::printf(
+        "%s %u slices: against the host ray-march, mean relative error of the in-scattered light %.4f, "
+        "of the transmittance %.5f (%zu samples)\n",
+        GetParam().c_str(), slices, meanL, meanT, n);
     if (slices == 128) {
       EXPECT_LT(meanL, 0.01) << GetParam();
       EXPECT_LT(meanT, 1e-3) << GetParam();
@@ -530,12 +543,11 @@ TEST_P(FogTest, ShadowedFogAgainstAHostRayMarch) {
 }
 
 // Rain seen through the fog: each drop's colour is fogged to its own depth (fog_lookup.glsl in
-// rain.frag). In fog of 20 per metre (10, doubled by the rain) a drop 0.5 m away keeps e^-5 = 0.7% of its colour, and the
-// fogged light in front of it is what the background shows too: the frame with rain must match
-// the frame without, but for the few drops nearer than that (under 0.2% of the pixels beyond 1%).
-// The control: in fog of 0.002 per metre the same rain changes more than 1% of the pixels. (The
-// negative control, seen failing: rain.frag without the fog lookup changes 4.8% of the pixels
-// in the thick fog.)
+// rain.frag). In fog of 20 per metre (10, doubled by the rain) a drop 0.5 m away keeps e^-5 = 0.7% of its colour, and
+// the fogged light in front of it is what the background shows too: the frame with rain must match the frame without,
+// but for the few drops nearer than that (under 0.2% of the pixels beyond 1%). The control: in fog of 0.002 per metre
+// the same rain changes more than 1% of the pixels. (The negative control, seen failing: rain.frag without the fog
+// lookup changes 4.8% of the pixels in the thick fog.)
 TEST_P(FogTest, RainIsSeenThroughTheFog) {
   if (!hasVolume()) GTEST_SKIP() << GetParam() << " has no compute with rgba32f storage";
   auto changed = [&](float density) {
@@ -554,7 +566,8 @@ TEST_P(FogTest, RainIsSeenThroughTheFog) {
     for (uint32_t y = 0; y < 90; ++y)
       for (uint32_t x = 0; x < 160; ++x) {
         bool differs = false;
-        for (int c = 0; c < 3; ++c) differs |= std::abs(wet.at(x, y, c) - dry.at(x, y, c)) > 0.01 * std::abs(dry.at(x, y, c)) + 1e-4;
+        for (int c = 0; c < 3; ++c)
+          differs |= std::abs(wet.at(x, y, c) - dry.at(x, y, c)) > 0.01 * std::abs(dry.at(x, y, c)) + 1e-4;
         beyond += differs;
       }
     return double(beyond) / (160 * 90);

@@ -21,8 +21,8 @@ namespace squall::techniques::fog {
 // Slice boundary s = 0..slices is at view-axis depth range * (s / slices)^distribution.
 struct FogGrid {
   uint32_t width = 160, height = 90, slices = 64;
-  float range = 100;        // metres along the view axis
-  float distribution = 2;   // 1: uniform slices; above 1: denser near the camera
+  float range = 100;                // metres along the view axis
+  float distribution = 2;           // 1: uniform slices; above 1: denser near the camera
   float sliceDepth(float s) const;  // view-axis depth of boundary s (continuous)
   uint64_t texels() const { return uint64_t(width) * height * slices; }
 };
