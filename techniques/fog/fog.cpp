@@ -87,20 +87,6 @@ class FogModule final : public Fog {
                                              .addressV = rhi::AddressMode::ClampToEdge,
                                              .addressW = rhi::AddressMode::ClampToEdge,
                                              .name = "fog volume"})};
-    shadowCompare_ = {device, device.createSampler({.minFilter = rhi::Filter::Linear,
-                                                    .magFilter = rhi::Filter::Linear,
-                                                    .addressU = rhi::AddressMode::ClampToEdge,
-                                                    .addressV = rhi::AddressMode::ClampToEdge,
-                                                    .addressW = rhi::AddressMode::ClampToEdge,
-                                                    .compare = true,
-                                                    .compareOp = rhi::CompareOp::LessEqual,
-                                                    .name = "fog shadow compare"})};
-    noShadow_ = {device, device.createTexture({.type = rhi::TextureType::Tex2DArray,
-                                               .format = rhi::Format::D32F,
-                                               .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
-                                               .name = "fog: no shadow"})};
-    const float one = 1.0f;
-    device.writeTexture(noShadow_, rhi::bytesOf(one));
   }
 
   void beginFrame() override {
@@ -182,7 +168,7 @@ class FogModule final : public Fog {
         p.cmd.setPipeline(froxel_);
         p.cmd.setUniforms("FrameUniforms", ctx_.uniforms);
         p.cmd.setUniforms("FogUniforms", u_);
-        p.cmd.bindTexture("shadowMap", shadowMap ? p.texture(shadowMap) : noShadow_.get(), shadowCompare_);
+        p.cmd.bindTexture("shadowMap", shadowMap ? p.texture(shadowMap) : ctx_.noShadow.get(), ctx_.shadowCompare);
         p.cmd.bindTexture("history", p.texture(history), linear_);
         p.cmd.bindStorageTexture("medium", p.texture(medium));
         const FogGrid& g = s_.grid;
@@ -252,8 +238,8 @@ class FogModule final : public Fog {
   std::vector<rhi::Owned<rhi::Shader>> shaders_;
   rhi::Owned<rhi::Pipeline> froxel_, apply_;
   std::optional<FogIntegrator> integrator_;
-  rhi::Owned<rhi::Texture> medium_[2], integral_, noShadow_;
-  rhi::Owned<rhi::Sampler> linear_, shadowCompare_;
+  rhi::Owned<rhi::Texture> medium_[2], integral_;
+  rhi::Owned<rhi::Sampler> linear_;
 };
 
 void declareKeys(TierSchema& s) {

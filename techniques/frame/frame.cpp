@@ -45,7 +45,7 @@ void checkSize(const rhi::Device& device, RenderSize size) {
 }
 
 // What the frame gives every module: the full-screen triangle, the scene's depth pipeline, a
-// point sampler.
+// point sampler, the shadow map's compare sampler and its stand-in.
 void createShared(FrameContext& ctx) {
   rhi::Device& device = ctx.device;
   ctx.fullscreen = loadShader(device, shaders::squall_pass_shaders(), "common/fullscreen.vert");
@@ -64,6 +64,20 @@ void createShared(FrameContext& ctx) {
                                                   .addressV = rhi::AddressMode::ClampToEdge,
                                                   .addressW = rhi::AddressMode::ClampToEdge,
                                                   .name = "point clamp"})};
+  ctx.shadowCompare = {device, device.createSampler({.minFilter = rhi::Filter::Linear,
+                                                     .magFilter = rhi::Filter::Linear,
+                                                     .addressU = rhi::AddressMode::ClampToEdge,
+                                                     .addressV = rhi::AddressMode::ClampToEdge,
+                                                     .addressW = rhi::AddressMode::ClampToEdge,
+                                                     .compare = true,
+                                                     .compareOp = rhi::CompareOp::LessEqual,
+                                                     .name = "shadow compare"})};
+  ctx.noShadow = {device, device.createTexture({.type = rhi::TextureType::Tex2DArray,
+                                                .format = rhi::Format::D32F,
+                                                .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
+                                                .name = "no shadow"})};
+  const float one = 1.0f;
+  device.writeTexture(ctx.noShadow, rhi::bytesOf(one));
 }
 
 }  // namespace

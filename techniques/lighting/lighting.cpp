@@ -33,21 +33,6 @@ class Lighting final : public Technique {
       depthDownsample_ = screen("lighting/depth_downsample.frag", rhi::Format::R32F, "depth_downsample");
       upsample_ = screen("lighting/upsample.frag", rhi::Format::RGBA16F, "upsample");
     }
-    shadowCompare_ = {device, device.createSampler({.minFilter = rhi::Filter::Linear,
-                                                    .magFilter = rhi::Filter::Linear,
-                                                    .addressU = rhi::AddressMode::ClampToEdge,
-                                                    .addressV = rhi::AddressMode::ClampToEdge,
-                                                    .addressW = rhi::AddressMode::ClampToEdge,
-                                                    .compare = true,
-                                                    .compareOp = rhi::CompareOp::LessEqual,
-                                                    .name = "shadow compare"})};
-    // Sampled where the frame has no shadow map (the sun is down: shadowParams.w says so).
-    noShadow_ = {device, device.createTexture({.type = rhi::TextureType::Tex2DArray,
-                                               .format = rhi::Format::D32F,
-                                               .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
-                                               .name = "no shadow"})};
-    const float one = 1.0f;
-    device.writeTexture(noShadow_, rhi::bytesOf(one));
   }
 
   void addPasses(Phase phase, FrameGraph& graph, FrameResources& resources) override {
@@ -119,7 +104,7 @@ class Lighting final : public Technique {
         p.cmd.bindTexture("gbufferAlbedo", p.texture(in.albedo), ctx_.pointClamp);
         p.cmd.bindTexture("gbufferNormal", p.texture(in.normal), ctx_.pointClamp);
         p.cmd.bindTexture("gbufferDepth", p.texture(in.depth), ctx_.pointClamp);
-        p.cmd.bindTexture("shadowMap", in.shadowMap ? p.texture(in.shadowMap) : noShadow_.get(), shadowCompare_);
+        p.cmd.bindTexture("shadowMap", in.shadowMap ? p.texture(in.shadowMap) : ctx_.noShadow.get(), ctx_.shadowCompare);
         // Without the product, the shader does not read the binding: any texture fills it.
         const rhi::Texture none = ctx_.scene.white;
         p.cmd.bindTexture("ambientOcclusion", in.ambientOcclusion ? p.texture(in.ambientOcclusion) : none,
@@ -161,8 +146,6 @@ class Lighting final : public Technique {
   const bool half_;
   std::vector<rhi::Owned<rhi::Shader>> shaders_;
   rhi::Owned<rhi::Pipeline> lighting_, depthDownsample_, upsample_;
-  rhi::Owned<rhi::Sampler> shadowCompare_;
-  rhi::Owned<rhi::Texture> noShadow_;
 };
 
 void declareKeys(TierSchema& s) {

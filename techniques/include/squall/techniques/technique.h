@@ -144,6 +144,11 @@ struct FrameContext {
   FrameUniforms uniforms{};  // bound by every pass shader as "FrameUniforms"
   float dt = 0;              // seconds since the last frame (the simulation's step)
   rhi::Owned<rhi::Sampler> pointClamp;
+  // The sun's shadow map is read through shaders/common/shadow.glsl with shadowCompare (linear,
+  // LessEqual); where the frame has none (the sun is down), a pass binds noShadow (a 1x1 D32F
+  // array holding 1) in its place.
+  rhi::Owned<rhi::Sampler> shadowCompare;
+  rhi::Owned<rhi::Texture> noShadow;
   // The full-screen triangle (shaders/common/fullscreen.vert), and the scene's depth from a
   // light or from above: shaders/common/scene_depth.vert, both faces, a slope-scaled bias of
   // 1.5 (thin geometry such as fronds and awnings casts from either side; the lighting pass
