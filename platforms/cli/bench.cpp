@@ -2,6 +2,7 @@
 // as JSON. Device time comes from the backend's per-pass timestamps (wall clock on a backend
 // whose "device" is the host); the frame's wall time is measured around submit and wait.
 #include <squall/backends.h>
+#include <squall/rhi/driver.h>
 #include <squall/techniques/frame.h>
 #include <squall/techniques/tiers.h>
 
@@ -158,6 +159,20 @@ int bench(const BenchArgs& a) {
       run["passes"] = passes;
       std::printf("%-8s %-12s %-18s %10.2f %10.2f  (frame wall time; memory after aliasing)\n", backend.c_str(),
                   tierName.c_str(), "total", median(frameMs), double(renderer.graph().allocatedBytes()) / (1 << 20));
+      // The backend's own device-memory allocations while this tier's renderer is alive.
+      const auto mem = rhi::driverOf(*device).memoryReport();
+      if (mem.managed) {
+        run["device_memory"] = {{"allocations", mem.allocations}, {"blocks", mem.blocks},
+                                {"block_bytes", mem.blockBytes},   {"dedicated", mem.dedicated},
+                                {"dedicated_bytes", mem.dedicatedBytes}, {"resources", mem.resources},
+                                {"used_bytes", mem.usedBytes}};
+        std::printf("%-8s %-12s device memory: %llu allocations for %llu resources: %llu blocks (%.1f MiB), "
+                    "%llu dedicated (%.1f MiB); %.1f MiB in use\n",
+                    backend.c_str(), tierName.c_str(), (unsigned long long)mem.allocations,
+                    (unsigned long long)mem.resources, (unsigned long long)mem.blocks,
+                    double(mem.blockBytes) / (1 << 20), (unsigned long long)mem.dedicated,
+                    double(mem.dedicatedBytes) / (1 << 20), double(mem.usedBytes) / (1 << 20));
+      }
       runs.push_back(run);
     }
   }

@@ -37,19 +37,19 @@ std::byte* VulkanDriver::mappedPointer(rb::BufferObject* buffer) {
 
 namespace {
 
-// The nonCoherentAtomSize-aligned range covering [offset, offset + size) of a mapping.
+// The nonCoherentAtomSize-aligned range covering [offset, offset + size) of a buffer's mapping,
+// in its VkDeviceMemory (the allocator aligns non-coherent ranges to whole atoms, so the range
+// never reaches into a neighbour's).
 VkMappedMemoryRange mappedRange(const Context& ctx, const VulkanBuffer& b, uint64_t offset, uint64_t size) {
   const VkDeviceSize atom = std::max<VkDeviceSize>(1, ctx.props.limits.nonCoherentAtomSize);
+  const Allocation& m = b.memory;
   VkMappedMemoryRange r = vkStruct<VkMappedMemoryRange>(VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE);
-  r.memory = b.memory;
-  r.offset = offset / atom * atom;
-  const bool toEnd = size == ~0ull || offset + size >= b.allocationSize;
-  if (toEnd) {
-    r.size = VK_WHOLE_SIZE;
-  } else {
-    const VkDeviceSize end = (offset + size + atom - 1) / atom * atom;
-    r.size = end >= b.allocationSize ? VK_WHOLE_SIZE : end - r.offset;
-  }
+  r.memory = m.memory;
+  const uint64_t begin = m.offset + std::min<uint64_t>(offset, m.size);
+  const uint64_t end = size == ~0ull || offset + size >= m.size ? m.offset + m.size : m.offset + offset + size;
+  r.offset = begin / atom * atom;
+  const VkDeviceSize alignedEnd = (end + atom - 1) / atom * atom;
+  r.size = alignedEnd >= m.memorySize ? VK_WHOLE_SIZE : alignedEnd - r.offset;
   return r;
 }
 
@@ -324,6 +324,11 @@ std::vector<std::string> VulkanDriver::takeMessages() {
   std::vector<std::string> out;
   out.swap(ctx_->messages);
   return out;
+}
+
+rb::Driver::MemoryReport VulkanDriver::memoryReport() {
+  const MemoryStats m = ctx_->memory->stats();
+  return {true, m.allocations, m.blocks, m.blockBytes, m.dedicated, m.dedicatedBytes, m.resources, m.usedBytes};
 }
 
 // ---------------------------------------------------------------------------------------------

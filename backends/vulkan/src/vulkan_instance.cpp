@@ -25,6 +25,7 @@ Context::~Context() {
   if (device) {
     vkDeviceWaitIdle(device);
     destroyRetired(true);
+    memory.reset();
     vkDestroyDevice(device, nullptr);
   }
   // Before the messages go: the validation layer may report while the instance is destroyed.
@@ -54,19 +55,6 @@ void Context::endLabel(VkCommandBuffer cmd) const {
   cmdEndLabel(cmd);
 }
 
-uint32_t Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required,
-                                 VkMemoryPropertyFlags preferred) const {
-  uint32_t fallback = ~0u;
-  for (uint32_t i = 0; i < memProps.memoryTypeCount; ++i) {
-    if (!(typeBits & (1u << i))) continue;
-    const VkMemoryPropertyFlags f = memProps.memoryTypes[i].propertyFlags;
-    if ((f & required) != required) continue;
-    if ((f & preferred) == preferred) return i;
-    if (fallback == ~0u) fallback = i;
-  }
-  return fallback;
-}
-
 void Context::destroyRetired(bool all) {
   std::lock_guard lock(pendingMutex);
   const rhi::SubmitId done = completedSerial.load();
@@ -75,7 +63,7 @@ void Context::destroyRetired(bool all) {
     if (all || it->serial <= done) {
       for (VkImageView v : it->views) vkDestroyImageView(device, v, nullptr);
       vkDestroyImage(device, it->image, nullptr);
-      vkFreeMemory(device, it->memory, nullptr);
+      memory->free(it->memory);
     } else {
       *keep++ = std::move(*it);
     }
@@ -85,6 +73,29 @@ void Context::destroyRetired(bool all) {
 
 // ---------------------------------------------------------------------------------------------
 // Device.
+
+namespace {
+
+class DeviceMemoryBacking final : public MemoryBacking {
+ public:
+  explicit DeviceMemoryBacking(VkDevice device) : device_(device) {}
+  VkResult allocate(uint32_t type, VkDeviceSize size, const void* pNext, VkDeviceMemory* out) override {
+    VkMemoryAllocateInfo mai = vkStruct<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
+    mai.pNext = pNext;
+    mai.allocationSize = size;
+    mai.memoryTypeIndex = type;
+    return vkAllocateMemory(device_, &mai, nullptr, out);
+  }
+  void free(VkDeviceMemory memory) override { vkFreeMemory(device_, memory, nullptr); }
+  VkResult map(VkDeviceMemory memory, void** out) override {
+    return vkMapMemory(device_, memory, 0, VK_WHOLE_SIZE, 0, out);
+  }
+
+ private:
+  VkDevice device_;
+};
+
+}  // namespace
 
 std::shared_ptr<Context> createContext(const rhi::DeviceDesc& desc, rhi::DeviceInfo& info,
                                        rhi::Capabilities& caps) {
@@ -123,9 +134,12 @@ std::shared_ptr<Context> createContext(const rhi::DeviceDesc& desc, rhi::DeviceI
   VkPhysicalDeviceDriverProperties driverProps = vkStruct<VkPhysicalDeviceDriverProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES);
   VkPhysicalDeviceMaintenance4Properties m4 = vkStruct<VkPhysicalDeviceMaintenance4Properties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_4_PROPERTIES);
   VkPhysicalDeviceProperties2 p2 = vkStruct<VkPhysicalDeviceProperties2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2);
-  p2.pNext = &driverProps;
+  VkPhysicalDeviceMaintenance3Properties m3 = vkStruct<VkPhysicalDeviceMaintenance3Properties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES);
+  p2.pNext = &m3;
+  m3.pNext = &driverProps;
   if (is13) driverProps.pNext = &m4;
   vkGetPhysicalDeviceProperties2(ctx->physical, &p2);
+  ctx->maxMemoryAllocationSize = m3.maxMemoryAllocationSize;
 
   // --- Device.
   VkPhysicalDeviceFeatures enabled{};
@@ -169,6 +183,9 @@ std::shared_ptr<Context> createContext(const rhi::DeviceDesc& desc, rhi::DeviceI
   check(vkCreateDevice(ctx->physical, &dci, nullptr, &ctx->device), "vkCreateDevice",
         describeObject("device", ctx->props.deviceName));
   vkGetDeviceQueue(ctx->device, ctx->queueFamily, 0, &ctx->queue);
+  ctx->memoryBacking = std::make_unique<DeviceMemoryBacking>(ctx->device);
+  ctx->memory = std::make_unique<MemoryAllocator>(*ctx->memoryBacking, ctx->memProps, ctx->props.limits,
+                                                  ctx->maxMemoryAllocationSize);
 
   auto gdp = [&](const char* n) { return vkGetDeviceProcAddr(ctx->device, n); };
   ctx->cmdBeginRendering = reinterpret_cast<PFN_vkCmdBeginRenderingKHR>(

@@ -4,7 +4,8 @@
 //   vulkan_instance.cpp   the Context and the VkDevice (the instance, its debug messenger and
 //                         the physical device come from platforms/context/vulkan)
 //   vulkan_format.cpp     format / enum mappings and the capabilities report
-//   vulkan_resources.cpp  buffers, textures (+ cached views), samplers, memory
+//   vulkan_memory.cpp     device memory: blocks per memory type, resources placed in them
+//   vulkan_resources.cpp  buffers, textures (+ cached views), samplers
 //   vulkan_pipeline.cpp   shader modules, descriptor set layouts, pipelines
 //   vulkan_encoder.cpp    the Encoder: one command buffer per submission
 //   vulkan_driver.cpp     the Driver: objects, submissions, fences, timestamps, entry()
@@ -17,6 +18,8 @@
 #include <squall/platforms/vulkan_instance.h>
 #include <squall/rhi/backend_support.h>
 #include <squall/rhi/driver.h>
+
+#include "vulkan_memory.h"
 
 #include <vulkan/vulkan.h>
 
@@ -81,7 +84,7 @@ struct VulkanTexture;
 struct Retired {
   rhi::SubmitId serial = 0;
   VkImage image = VK_NULL_HANDLE;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
+  Allocation memory;
   std::vector<VkImageView> views;
 };
 
@@ -98,6 +101,10 @@ struct Context {
   uint32_t timestampValidBits = 0;
   VkPhysicalDeviceProperties props{};
   VkPhysicalDeviceMemoryProperties memProps{};
+  VkDeviceSize maxMemoryAllocationSize = 0;  // Vulkan 1.1 maintenance3
+  // Every buffer's and image's memory (vulkan_memory.h); created with the device, freed before it.
+  std::unique_ptr<MemoryBacking> memoryBacking;
+  std::unique_ptr<MemoryAllocator> memory;
   bool validation = false;
   // Pipeline stages barriers may name (geometry only with the geometryShader feature).
   VkPipelineStageFlags stageMask = ~0u;
@@ -137,11 +144,6 @@ struct Context {
   void beginLabel(VkCommandBuffer cmd, std::string_view label) const;
   void endLabel(VkCommandBuffer cmd) const;
 
-  // A memory type index with all `required` flags, preferring one that also has `preferred`;
-  // ~0u if none.
-  uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required,
-                          VkMemoryPropertyFlags preferred) const;
-
   void destroyRetired(bool all);  // frees retired images whose serial completed (or all)
 };
 
@@ -157,9 +159,8 @@ void fillFormatCaps(const Context& ctx, rhi::Capabilities& caps);
 struct VulkanBuffer final : rb::BufferObject {
   std::shared_ptr<Context> ctx;
   VkBuffer buffer = VK_NULL_HANDLE;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
+  Allocation memory;  // a range of a block, or a dedicated VkDeviceMemory
   VkDeviceSize size = 0;
-  VkDeviceSize allocationSize = 0;
   std::byte* mapped = nullptr;
   bool coherent = true;
   std::string name;
@@ -169,7 +170,7 @@ struct VulkanBuffer final : rb::BufferObject {
 struct VulkanTexture final : rb::TextureObject {
   std::shared_ptr<Context> ctx;
   VkImage image = VK_NULL_HANDLE;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
+  Allocation memory;
   rhi::TextureDesc desc;
   VkFormat format = VK_FORMAT_UNDEFINED;
   VkImageAspectFlags aspect = 0;
@@ -308,6 +309,7 @@ class VulkanDriver final : public rb::Driver {
   void wait(rhi::SubmitId serial) override;
   std::vector<uint64_t> timestamps(rhi::SubmitId serial) override;
   std::vector<std::string> takeMessages() override;
+  MemoryReport memoryReport() override;
 
   Context& context() { return *ctx_; }
   // An encoder that is dropped without submit returns its frame here.

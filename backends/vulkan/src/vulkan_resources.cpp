@@ -1,8 +1,5 @@
-// squall Vulkan backend — buffers, textures (and their cached views), samplers, memory.
-//
-// Memory: one VkDeviceMemory per buffer or image. That is simple and fine for squall's object
-// counts, but note VkPhysicalDeviceLimits::maxMemoryAllocationCount (4096 on some drivers, the
-// spec minimum): a scene with thousands of resources would need a sub-allocator here.
+// squall Vulkan backend — buffers, textures (and their cached views), samplers. Their memory
+// comes from the context's MemoryAllocator (vulkan_memory.h): ranges of shared blocks.
 #include "vulkan_internal.h"
 
 #include <algorithm>
@@ -11,35 +8,28 @@ namespace squall::backends::vulkan {
 
 namespace {
 
-VkDeviceMemory allocate(Context& ctx, const VkMemoryRequirements& req, rhi::Memory memory,
-                        std::string_view what, bool& hostVisible, bool& coherent) {
-  uint32_t type = ~0u;
-  switch (memory) {
-    case rhi::Memory::Device:
-      type = ctx.findMemoryType(req.memoryTypeBits, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-      break;
-    case rhi::Memory::Upload:
-      type = ctx.findMemoryType(req.memoryTypeBits,
-                                VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, 0);
-      break;
-    case rhi::Memory::Readback:
-      type = ctx.findMemoryType(req.memoryTypeBits,
-                                VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
-                                VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-      if (type == ~0u) type = ctx.findMemoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, 0);
-      break;
+// The resource's requirements, with the driver's wish for a dedicated allocation (core 1.1).
+MemoryRequest requestFor(VkDevice device, VkBuffer buffer, VkImage image) {
+  MemoryRequest r;
+  auto dedicated = vkStruct<VkMemoryDedicatedRequirements>(VK_STRUCTURE_TYPE_MEMORY_DEDICATED_REQUIREMENTS);
+  auto req = vkStruct<VkMemoryRequirements2>(VK_STRUCTURE_TYPE_MEMORY_REQUIREMENTS_2);
+  req.pNext = &dedicated;
+  if (buffer) {
+    auto info = vkStruct<VkBufferMemoryRequirementsInfo2>(VK_STRUCTURE_TYPE_BUFFER_MEMORY_REQUIREMENTS_INFO_2);
+    info.buffer = buffer;
+    vkGetBufferMemoryRequirements2(device, &info, &req);
+  } else {
+    auto info = vkStruct<VkImageMemoryRequirementsInfo2>(VK_STRUCTURE_TYPE_IMAGE_MEMORY_REQUIREMENTS_INFO_2);
+    info.image = image;
+    vkGetImageMemoryRequirements2(device, &info, &req);
   }
-  if (type == ~0u) throw Error("no suitable Vulkan memory type for " + std::string(what));
-  const VkMemoryPropertyFlags flags = ctx.memProps.memoryTypes[type].propertyFlags;
-  hostVisible = flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT;
-  coherent = flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-
-  VkMemoryAllocateInfo mai = vkStruct<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
-  mai.allocationSize = req.size;
-  mai.memoryTypeIndex = type;
-  VkDeviceMemory mem = VK_NULL_HANDLE;
-  check(vkAllocateMemory(ctx.device, &mai, nullptr, &mem), "vkAllocateMemory", what);
-  return mem;
+  r.requirements = req.memoryRequirements;
+  r.requiresDedicated = dedicated.requiresDedicatedAllocation;
+  r.prefersDedicated = dedicated.prefersDedicatedAllocation;
+  r.buffer = buffer;
+  r.image = image;
+  r.tiling = buffer ? Tiling::Linear : Tiling::Optimal;
+  return r;
 }
 
 }  // namespace
@@ -50,7 +40,7 @@ VkDeviceMemory allocate(Context& ctx, const VkMemoryRequirements& req, rhi::Memo
 VulkanBuffer::~VulkanBuffer() {
   VkDevice d = ctx->device;
   if (buffer) vkDestroyBuffer(d, buffer, nullptr);
-  if (memory) vkFreeMemory(d, memory, nullptr);  // unmaps implicitly
+  ctx->memory->free(memory);
 }
 
 std::unique_ptr<rb::BufferObject> createBuffer(const std::shared_ptr<Context>& ctx,
@@ -72,19 +62,15 @@ std::unique_ptr<rb::BufferObject> createBuffer(const std::shared_ptr<Context>& c
   bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   check(vkCreateBuffer(ctx->device, &bci, nullptr, &b->buffer), "vkCreateBuffer", what);
 
-  VkMemoryRequirements req{};
-  vkGetBufferMemoryRequirements(ctx->device, b->buffer, &req);
-  bool hostVisible = false;
-  b->memory = allocate(*ctx, req, desc.memory, what, hostVisible, b->coherent);
-  b->allocationSize = req.size;
-  check(vkBindBufferMemory(ctx->device, b->buffer, b->memory, 0), "vkBindBufferMemory", what);
-  if (desc.memory != rhi::Memory::Device && hostVisible) {
-    void* p = nullptr;
-    check(vkMapMemory(ctx->device, b->memory, 0, VK_WHOLE_SIZE, 0, &p), "vkMapMemory", what);
-    b->mapped = static_cast<std::byte*>(p);
-  }
+  MemoryRequest request = requestFor(ctx->device, b->buffer, VK_NULL_HANDLE);
+  request.usage = desc.memory;
+  request.what = what;
+  b->memory = ctx->memory->allocate(request);  // (on a throw, ~VulkanBuffer destroys the buffer)
+  b->coherent = b->memory.coherent;
+  check(vkBindBufferMemory(ctx->device, b->buffer, b->memory.memory, b->memory.offset), "vkBindBufferMemory", what);
+  if (desc.memory != rhi::Memory::Device) b->mapped = b->memory.mapped;
   ctx->name(VK_OBJECT_TYPE_BUFFER, b->buffer, desc.name);
-  ctx->name(VK_OBJECT_TYPE_DEVICE_MEMORY, b->memory, desc.name);
+  if (b->memory.dedicated) ctx->name(VK_OBJECT_TYPE_DEVICE_MEMORY, b->memory.memory, desc.name);
   return b;
 }
 
@@ -111,7 +97,7 @@ VulkanTexture::~VulkanTexture() {
   VkDevice d = ctx->device;
   for (const View& v : views) vkDestroyImageView(d, v.view, nullptr);
   if (image) vkDestroyImage(d, image, nullptr);
-  if (memory) vkFreeMemory(d, memory, nullptr);
+  ctx->memory->free(memory);
 }
 
 VkImageView VulkanTexture::view(VkImageViewType type, uint32_t baseMip, uint32_t mipCount,
@@ -183,21 +169,20 @@ std::unique_ptr<rb::TextureObject> createTexture(const std::shared_ptr<Context>&
   ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
   check(vkCreateImage(ctx->device, &ici, nullptr, &t->image), "vkCreateImage", what);
 
-  VkMemoryRequirements req{};
-  vkGetImageMemoryRequirements(ctx->device, t->image, &req);
-  bool hostVisible = false, coherent = false;
   try {
-    t->memory = allocate(*ctx, req, rhi::Memory::Device, what, hostVisible, coherent);
-    check(vkBindImageMemory(ctx->device, t->image, t->memory, 0), "vkBindImageMemory", what);
+    MemoryRequest request = requestFor(ctx->device, VK_NULL_HANDLE, t->image);
+    request.what = what;
+    t->memory = ctx->memory->allocate(request);
+    check(vkBindImageMemory(ctx->device, t->image, t->memory.memory, t->memory.offset), "vkBindImageMemory", what);
   } catch (...) {
     vkDestroyImage(ctx->device, t->image, nullptr);
-    if (t->memory) vkFreeMemory(ctx->device, t->memory, nullptr);
+    ctx->memory->free(t->memory);
     t->image = VK_NULL_HANDLE;
-    t->memory = VK_NULL_HANDLE;
+    t->memory = {};
     throw;
   }
   ctx->name(VK_OBJECT_TYPE_IMAGE, t->image, desc.name);
-  ctx->name(VK_OBJECT_TYPE_DEVICE_MEMORY, t->memory, desc.name);
+  if (t->memory.dedicated) ctx->name(VK_OBJECT_TYPE_DEVICE_MEMORY, t->memory.memory, desc.name);
   {
     std::lock_guard lock(ctx->pendingMutex);
     ctx->pendingInit.push_back(t.get());

@@ -227,6 +227,18 @@ class Driver {
   // Validation/debug messages the API reported since the last call (empty when validation is
   // off). Each message is one line, starting with its message id.
   virtual std::vector<std::string> takeMessages() = 0;
+
+  // What the backend holds of the device's own memory allocations (Vulkan: VkDeviceMemory
+  // objects, the blocks resources are placed in). A backend that does not manage device memory
+  // itself (GL, cpu) reports none.
+  struct MemoryReport {
+    bool managed = false;     // false: the fields below mean nothing
+    uint64_t allocations = 0;  // live device-memory allocations: blocks + dedicated
+    uint64_t blocks = 0, blockBytes = 0;
+    uint64_t dedicated = 0, dedicatedBytes = 0;
+    uint64_t resources = 0, usedBytes = 0;  // resources placed and the bytes they take
+  };
+  virtual MemoryReport memoryReport() { return {}; }
 };
 
 // How each backend plugs in: a name and a factory (see backends/registry.cpp).
