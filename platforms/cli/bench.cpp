@@ -107,7 +107,7 @@ int bench(const BenchArgs& a) {
       std::printf("%-8s (cannot run here: %s)\n", backend.c_str(), e.what());
       continue;
     }
-    const bool timestamps = device->caps().timestamps;
+    const bool timestamps = device->caps().timestamps && !a.noTimestamps;
     for (const std::string& tierName : tiers) {
       techniques::Renderer renderer(
           *device, scene, techniques::resolveTier(techniques::frameSchema(), tierName, a.sets, device->caps()), size);

@@ -35,6 +35,7 @@ struct BenchArgs {
   double rain = -1;
   std::string size = "1280x720";
   int frames = 10;
+  bool noTimestamps = false;  // frame wall time only (no per-pass timestamps written)
   std::vector<std::string> sets;
   std::string json;
   std::vector<uint32_t> rainDrawCounts;  // non-empty: compare the rain draw paths at these counts

@@ -115,13 +115,14 @@ struct Recorder {
 
   // Records an access. Inside a render pass accesses are hoisted before the pass, so one
   // resource may not be written and otherwise used (overlapping subresources) in one pass.
-  void access(ResourceRef r, uint32_t stages, uint32_t acc, const TextureRange& range = {0, ~0u, 0, ~0u}) {
+  void access(ResourceRef r, uint32_t stages, uint32_t acc, const TextureRange& range = {0, ~0u, 0, ~0u},
+              Layout layout = Layout::Undefined, bool overwrites = false) {
     if (s.inRenderPass) {
       auto& begin = std::get<cmd::BeginRenderPass>(s.commands[s.renderPassCommand]);
       for (uint32_t i = begin.firstAccess; i < begin.firstAccess + begin.accessCount; ++i) {
         AccessRecord& a = s.accesses[i];
         if (a.resource.texture != r.texture || a.resource.index != r.index) continue;
-        if (a.stages == stages && a.access == acc && a.range.baseMip == range.baseMip &&
+        if (a.stages == stages && a.access == acc && a.layout == layout && a.range.baseMip == range.baseMip &&
             a.range.mipCount == range.mipCount && a.range.baseLayer == range.baseLayer &&
             a.range.layerCount == range.layerCount)
           return;  // the same use again (e.g. the same binding for the next draw)
@@ -133,11 +134,11 @@ struct Recorder {
                       "render pass): split the pass, or use other mips/layers");
         }
       }
-      s.accesses.push_back({r, stages, acc, range});
+      s.accesses.push_back({r, stages, acc, range, layout, overwrites});
       ++begin.accessCount;
       return;
     }
-    s.accesses.push_back({r, stages, acc, range});
+    s.accesses.push_back({r, stages, acc, range, layout, overwrites});
   }
 
   // Brackets the accesses of one command outside a render pass: the barrier they need is
@@ -166,9 +167,10 @@ struct Recorder {
   }
 
   // Snapshots and validates what the pipeline's layout needs, and records its accesses.
-  void bindingAccess(ResourceRef r, uint32_t stages, uint32_t acc, const TextureRange& range = {0, ~0u, 0, ~0u}) {
-    s.bindingAccesses.push_back({r, stages, acc, range});
-    access(r, stages, acc, range);
+  void bindingAccess(ResourceRef r, uint32_t stages, uint32_t acc, const TextureRange& range = {0, ~0u, 0, ~0u},
+                     Layout layout = Layout::Undefined) {
+    s.bindingAccesses.push_back({r, stages, acc, range, layout, false});
+    access(r, stages, acc, range, layout);
   }
 
   void flushBindings(const PipelineRec& p, const std::string& pipeName) {
@@ -246,7 +248,7 @@ struct Recorder {
             fail("texture " + quoted(tex.name) + " (" + formatInfo(d.format).name +
                  ") cannot be linearly filtered on this device, but sampler " + quoted(smp.name) + " filters linearly");
           s.samplers.push_back(b.sampler);
-          bindingAccess(ref(b.texture), stages, kAccessShaderRead, b.range);
+          bindingAccess(ref(b.texture), stages, kAccessShaderRead, b.range, Layout::ShaderRead);
         } else {
           if (!(d.usage & kTextureStorage))
             fail("texture " + quoted(tex.name) + " is bound to " + what + " but was not created with kTextureStorage");
@@ -256,7 +258,7 @@ struct Recorder {
           const uint32_t acc = info.readOnly ? uint32_t(kAccessShaderRead)
                                : info.writeOnly ? uint32_t(kAccessShaderWrite)
                                                 : uint32_t(kAccessShaderRead | kAccessShaderWrite);
-          bindingAccess(ref(b.texture), stages, acc, b.range);
+          bindingAccess(ref(b.texture), stages, acc, b.range, Layout::General);
         }
       }
       s.bound.push_back(b);
@@ -425,14 +427,15 @@ void CommandList::beginRenderPass(const RenderPassDesc& desc) {
       ResourceRef r = attach(c.texture, c.mip, c.layer, false, i);
       formats.push_back(device_->desc(c.texture).format);
       const uint32_t acc = kAccessColorWrite | (c.load == LoadOp::Load ? uint32_t(kAccessColorRead) : 0u);
-      rec.access(r, kStageColorOutput, acc, {c.mip, 1, c.layer, 1});
+      rec.access(r, kStageColorOutput, acc, {c.mip, 1, c.layer, 1}, Layout::ColorAttachment, c.load != LoadOp::Load);
     }
     Format depthFormat = Format::Undefined;
     if (desc.depth.texture) {
       const auto& dd = desc.depth;
       ResourceRef r = attach(dd.texture, dd.mip, dd.layer, true, 0);
       depthFormat = device_->desc(dd.texture).format;
-      rec.access(r, kStageDepthTests, kAccessDepthWrite | kAccessDepthRead, {dd.mip, 1, dd.layer, 1});
+      rec.access(r, kStageDepthTests, kAccessDepthWrite | kAccessDepthRead, {dd.mip, 1, dd.layer, 1},
+                 Layout::DepthAttachment, dd.load != LoadOp::Load);
     }
     auto& b = std::get<cmd::BeginRenderPass>(stream_->commands[stream_->renderPassCommand]);
     b.width = w;
@@ -788,7 +791,7 @@ void recordBufferTextureCopy(Recorder& rec, Buffer buffer, Texture texture, cons
   const size_t at = rec.beginCommandAccesses();
   rec.access(rec.ref(buffer), kStageTransfer, toTexture ? kAccessTransferRead : kAccessTransferWrite);
   rec.access(rec.ref(texture), kStageTransfer, toTexture ? kAccessTransferWrite : kAccessTransferRead,
-             {r.mip, 1, r.layer, r.layerCount});
+             {r.mip, 1, r.layer, r.layerCount}, toTexture ? Layout::TransferDst : Layout::TransferSrc);
   rec.endCommandAccesses(at);
   if (toTexture) rec.s.commands.push_back(cmd::CopyBufferToTexture{buffer, texture, r});
   else rec.s.commands.push_back(cmd::CopyTextureToBuffer{texture, buffer, r});
@@ -823,8 +826,10 @@ void CommandList::copyTexture(Texture src, Texture dst, const TextureCopy& regio
   r.height = sr.height;
   if (src == dst) rec.fail("copyTexture with the same source and destination texture " + quoted(s.name));
   const size_t at = rec.beginCommandAccesses();
-  rec.access(rec.ref(src), kStageTransfer, kAccessTransferRead, {r.srcMip, 1, r.srcLayer, r.layerCount});
-  rec.access(rec.ref(dst), kStageTransfer, kAccessTransferWrite, {r.dstMip, 1, r.dstLayer, r.layerCount});
+  rec.access(rec.ref(src), kStageTransfer, kAccessTransferRead, {r.srcMip, 1, r.srcLayer, r.layerCount},
+             Layout::TransferSrc);
+  rec.access(rec.ref(dst), kStageTransfer, kAccessTransferWrite, {r.dstMip, 1, r.dstLayer, r.layerCount},
+             Layout::TransferDst);
   rec.endCommandAccesses(at);
   stream_->commands.push_back(cmd::CopyTexture{src, dst, r});
 }

@@ -181,6 +181,9 @@ Texture Device::createTexture(const TextureDesc& descIn) {
   TextureRec rec;
   rec.desc = desc;
   rec.object = impl_->driver->createTexture(desc);
+  rec.track.reset(std::max(1u, desc.mips), desc.type == TextureType::Cube         ? 6u
+                                           : desc.type == TextureType::Tex2DArray ? std::max(1u, desc.layers)
+                                                                                  : 1u);
   return impl_->textures.add(std::move(rec), desc.name);
 }
 
@@ -538,17 +541,22 @@ struct Walker {
   CommandStream& s;
   Encoder& enc;
   BufferObject* transient;
+  BarrierBuilder& barriers;
   std::vector<ResolvedBinding> scratch;
 
-  void track(const AccessRecord& a, Barrier& b) {
-    ResourceState& st = a.resource.texture ? dev.textures.get(Texture{a.resource.index, a.resource.generation}).state
-                                           : dev.buffers.get(Buffer{a.resource.index, a.resource.generation}).state;
-    trackAccess(st, a.stages, a.access, b);
-  }
   void barrierFor(uint32_t first, uint32_t count) {
-    Barrier b;
-    for (uint32_t i = first; i < first + count; ++i) track(s.accesses[i], b);
-    if (!empty(b)) enc.barrier(b);
+    for (uint32_t i = first; i < first + count; ++i) {
+      const AccessRecord& a = s.accesses[i];
+      if (a.resource.texture) {
+        auto& t = dev.textures.get(Texture{a.resource.index, a.resource.generation});
+        barriers.addTexture(t.value.track, t.value.object.get(), a.range, a.stages, a.access, a.layout, a.overwrites);
+      } else {
+        auto& b = dev.buffers.get(Buffer{a.resource.index, a.resource.generation});
+        barriers.addBuffer(b.state, b.value.object.get(), a.stages, a.access);
+      }
+    }
+    const Barrier b = barriers.build();
+    if (!BarrierBuilder::empty(b)) enc.barrier(b);
   }
   BufferObject* buf(Buffer h) { return h ? dev.buffers.get(h).value.object.get() : transient; }
   TextureObject* tex(Texture h) { return dev.textures.get(h).value.object.get(); }
@@ -605,9 +613,15 @@ struct Walker {
         r.offset = b.offset;
         r.size = b.size;
       } else {
-        r.texture = tex(b.texture);
+        auto& t = dev.textures.get(b.texture);
+        r.texture = t.value.object.get();
         r.sampler = b.sampler ? dev.samplers.get(b.sampler).value.object.get() : nullptr;
         r.range = b.range;
+        // The barrier before this draw or dispatch put the whole range in one layout.
+        const TextureTrack& track = t.value.track;
+        r.layout = track.sub[size_t(std::min(b.range.baseMip, track.mips - 1)) * track.layers +
+                             (track.layers == 1 ? 0 : std::min(b.range.baseLayer, track.layers - 1))]
+                       .layout;
       }
       scratch.push_back(r);
     }
@@ -651,16 +665,16 @@ SubmitId Device::submit(CommandList&& list) {
 
   const bool ts = caps().timestamps && s.timestamps;
   auto enc = d.driver->begin(s.name, ts ? uint32_t(s.passNames.size() * 2) : 0);
-  Walker walker{d, s, *enc, transient ? transient->buffer.get() : nullptr, {}};
+  Walker walker{d, s, *enc, transient ? transient->buffer.get() : nullptr, d.barriers, {}};
   for (const Command& c : s.commands) std::visit(walker, c);
   // Host reads of Readback buffers written here need the writes made visible to the host.
-  Barrier toHost;
   for (const auto& r : s.buffers) {
     auto& b = d.buffers.get(Buffer{r.index, r.generation});
     if (b.value.desc.memory == Memory::Readback && b.state.writeStages)
-      trackAccess(b.state, kStageHost, kAccessHostRead, toHost);
+      d.barriers.addBuffer(b.state, b.value.object.get(), kStageHost, kAccessHostRead);
   }
-  if (!empty(toHost)) enc->barrier(toHost);
+  const Barrier toHost = d.barriers.build();
+  if (!BarrierBuilder::empty(toHost)) enc->barrier(toHost);
   const SubmitId id = d.driver->submit(std::move(enc));
   d.lastSubmitted = id;
 

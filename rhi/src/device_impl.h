@@ -14,17 +14,76 @@
 namespace squall::rhi {
 
 // ---------------------------------------------------------------------------------------------
-// Hazard tracking (hazards.cpp). Per buffer/texture: the last write and what has been made
-// visible since, and the stages that read since the last write.
+// Hazard tracking (hazards.cpp). Per buffer and per texture subresource (mip, layer): the last
+// write and what has been made visible since, and the stages that read since the last write;
+// per texture subresource also its layout.
 struct ResourceState {
   uint32_t writeStages = 0, writeAccess = 0;
   uint32_t readStages = 0;
   uint32_t visibleStages = 0, visibleAccess = 0;
 };
-// Adds to `barrier` what an access of (stages, access) needs after the accesses recorded in
+// Adds to `dependency` what an access of (stages, access) needs after the accesses recorded in
 // `state`, and records it.
-void trackAccess(ResourceState& state, uint32_t stages, uint32_t access, backend::Barrier& barrier);
-inline bool empty(const backend::Barrier& b) { return b.srcStages == 0 && b.dstStages == 0; }
+void trackAccess(ResourceState& state, uint32_t stages, uint32_t access, backend::Dependency& dependency);
+inline bool empty(const backend::Dependency& d) { return d.srcStages == 0 && d.dstStages == 0; }
+
+struct SubresourceState {
+  ResourceState hazards;
+  backend::Layout layout = backend::Layout::Undefined;
+};
+// A texture's subresources, mip-major. A 3D texture has one layer (its slices move together).
+struct TextureTrack {
+  uint32_t mips = 1, layers = 1;
+  std::vector<SubresourceState> sub;
+  void reset(uint32_t mipCount, uint32_t layerCount) {
+    mips = mipCount;
+    layers = layerCount;
+    sub.assign(size_t(mips) * layers, {});
+  }
+  SubresourceState& at(uint32_t mip, uint32_t layer) { return sub[size_t(mip) * layers + layer]; }
+};
+
+// Collects the accesses of one command (or one render pass, whose accesses are hoisted before
+// it) and turns them into the barrier it needs: one entry per resource that needs one, texture
+// entries per run of subresources with the same dependency and layouts. Uses of one resource
+// within the group are merged first (they happen at once); a texture whose overlapping uses
+// need different layouts gets General for all its subresources the group touches. Scratch
+// storage is kept between groups (no allocation once warm).
+class BarrierBuilder {
+ public:
+  void addBuffer(ResourceState& state, backend::BufferObject* object, uint32_t stages, uint32_t access);
+  // overwrites: the use writes the whole subresource without reading it (a cleared attachment),
+  // so a layout transition may discard its contents.
+  void addTexture(TextureTrack& track, backend::TextureObject* object, const TextureRange& range, uint32_t stages,
+                  uint32_t access, backend::Layout layout, bool overwrites = false);
+  // Resolves what was added against each resource's state (and updates it); the spans stay
+  // valid until the next add. Empty when nothing needs a barrier.
+  backend::Barrier build();
+  static bool empty(const backend::Barrier& b) { return b.buffers.empty() && b.textures.empty(); }
+
+ private:
+  struct BufferUse {
+    ResourceState* state;
+    backend::BufferObject* object;
+    uint32_t stages, access;
+  };
+  struct SubUse {
+    uint32_t stages = 0, access = 0;
+    backend::Layout layout = backend::Layout::Undefined;
+    bool used = false, overwrites = true;
+  };
+  struct TextureUse {
+    TextureTrack* track;
+    backend::TextureObject* object;
+    size_t first;  // into subUses_, track->mips * track->layers of them
+    bool conflict;
+  };
+  std::vector<BufferUse> bufferUses_;
+  std::vector<TextureUse> textureUses_;
+  std::vector<SubUse> subUses_;
+  std::vector<backend::BufferBarrier> buffers_;
+  std::vector<backend::TextureBarrier> textures_;
+};
 
 // ---------------------------------------------------------------------------------------------
 // Handle pools with generation counters.
@@ -109,6 +168,7 @@ struct BufferRec {
 struct TextureRec {
   TextureDesc desc;
   std::unique_ptr<backend::TextureObject> object;
+  TextureTrack track;  // hazards and layouts per subresource (Slot::state is unused for textures)
 };
 struct SamplerRec {
   SamplerDesc desc;
@@ -140,6 +200,8 @@ struct AccessRecord {
   ResourceRef resource;
   uint32_t stages = 0, access = 0;
   TextureRange range;  // textures: the subresources touched (for feedback-loop checks)
+  backend::Layout layout = backend::Layout::Undefined;  // textures: the layout this use needs
+  bool overwrites = false;  // textures: written whole without being read (a cleared attachment)
 };
 
 // One entry of a binding table snapshot: what is bound at (set, binding) for a draw/dispatch.
@@ -261,6 +323,7 @@ struct Device::Impl {
   };
   std::vector<Transient> transients;
   Transient& acquireTransient(uint64_t size);
+  BarrierBuilder barriers;  // the hazard tracker's scratch, reused by every submit
 
   Slot<BufferRec>& buffer(Buffer h) { return buffers.get(h); }
   Slot<TextureRec>& texture(Texture h) { return textures.get(h); }

@@ -8,8 +8,8 @@ namespace {
 
 using namespace backend;
 
-Barrier after(ResourceState& s, uint32_t stages, uint32_t access) {
-  Barrier b;
+Dependency after(ResourceState& s, uint32_t stages, uint32_t access) {
+  Dependency b;
   trackAccess(s, stages, access, b);
   return b;
 }
@@ -24,7 +24,7 @@ TEST(Hazards, FirstUseNeedsNothing) {
 TEST(Hazards, ReadAfterWriteMakesTheWriteVisible) {
   ResourceState s;
   after(s, kStageComputeShader, kAccessShaderWrite);
-  const Barrier b = after(s, kStageFragmentShader, kAccessShaderRead);
+  const Dependency b = after(s, kStageFragmentShader, kAccessShaderRead);
   EXPECT_EQ(b.srcStages, uint32_t(kStageComputeShader));
   EXPECT_EQ(b.srcAccess, uint32_t(kAccessShaderWrite));
   EXPECT_EQ(b.dstStages, uint32_t(kStageFragmentShader));
@@ -37,7 +37,7 @@ TEST(Hazards, ANewKindOfReadGetsABarrierCoveringAllReadsSoFar) {
   ResourceState s;
   after(s, kStageTransfer, kAccessTransferWrite);
   after(s, kStageVertexShader, kAccessUniformRead);
-  const Barrier b = after(s, kStageFragmentShader, kAccessShaderRead);
+  const Dependency b = after(s, kStageFragmentShader, kAccessShaderRead);
   // The product of the masks covers (fragment, uniform) as well: nothing is left unsynchronised.
   EXPECT_EQ(b.dstStages, uint32_t(kStageVertexShader | kStageFragmentShader));
   EXPECT_EQ(b.dstAccess, uint32_t(kAccessUniformRead | kAccessShaderRead));
@@ -49,12 +49,12 @@ TEST(Hazards, DependentDispatchesAreOrdered) {
   ResourceState s;
   const uint32_t rw = kAccessShaderRead | kAccessShaderWrite;
   EXPECT_TRUE(empty(after(s, kStageComputeShader, rw)));
-  const Barrier b = after(s, kStageComputeShader, rw);
+  const Dependency b = after(s, kStageComputeShader, rw);
   EXPECT_EQ(b.srcStages, uint32_t(kStageComputeShader));
   EXPECT_EQ(b.srcAccess, uint32_t(kAccessShaderWrite));
   EXPECT_EQ(b.dstAccess, rw);
   // And a read after that write is not considered visible just because the stage matches.
-  const Barrier c = after(s, kStageComputeShader, kAccessShaderRead);
+  const Dependency c = after(s, kStageComputeShader, kAccessShaderRead);
   EXPECT_FALSE(empty(c));
 }
 
@@ -63,7 +63,7 @@ TEST(Hazards, WriteAfterReadWaitsForTheReaders) {
   after(s, kStageTransfer, kAccessTransferWrite);
   after(s, kStageFragmentShader, kAccessShaderRead);
   after(s, kStageComputeShader, kAccessShaderRead);
-  const Barrier b = after(s, kStageColorOutput, kAccessColorWrite);
+  const Dependency b = after(s, kStageColorOutput, kAccessColorWrite);
   EXPECT_EQ(b.srcStages, uint32_t(kStageTransfer | kStageFragmentShader | kStageComputeShader));
   EXPECT_EQ(b.srcAccess, uint32_t(kAccessTransferWrite));
   EXPECT_EQ(b.dstStages, uint32_t(kStageColorOutput));
@@ -72,7 +72,7 @@ TEST(Hazards, WriteAfterReadWaitsForTheReaders) {
 TEST(Hazards, HostReadAfterCopy) {
   ResourceState s;
   after(s, kStageTransfer, kAccessTransferWrite);
-  const Barrier b = after(s, kStageHost, kAccessHostRead);
+  const Dependency b = after(s, kStageHost, kAccessHostRead);
   EXPECT_EQ(b.srcStages, uint32_t(kStageTransfer));
   EXPECT_EQ(b.dstStages, uint32_t(kStageHost));
   EXPECT_EQ(b.dstAccess, uint32_t(kAccessHostRead));

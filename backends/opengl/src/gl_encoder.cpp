@@ -103,9 +103,23 @@ GLEncoder::~GLEncoder() {
 std::unique_ptr<Frame> GLEncoder::finish() { return std::move(frame_); }
 
 void GLEncoder::barrier(const rb::Barrier& b) {
-  // GL orders everything except incoherent writes (storage buffers and images from shaders).
-  if (!ctx_->gl45 || !(b.srcAccess & rb::kAccessShaderWrite)) return;
-  const GLbitfield bits = memoryBarrierBits(b.dstAccess);
+  // GL orders everything except incoherent writes (storage buffers and images from shaders), and
+  // has no layouts: each resource that a shader wrote adds the bits of how it is used next, a
+  // buffer's as a buffer, a texture's as a texture.
+  if (!ctx_->gl45) return;
+  constexpr GLbitfield kBufferBits = GL_COMMAND_BARRIER_BIT | GL_ELEMENT_ARRAY_BARRIER_BIT |
+                                     GL_VERTEX_ATTRIB_ARRAY_BARRIER_BIT | GL_UNIFORM_BARRIER_BIT |
+                                     GL_SHADER_STORAGE_BARRIER_BIT | GL_PIXEL_BUFFER_BARRIER_BIT |
+                                     GL_BUFFER_UPDATE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT;
+  constexpr GLbitfield kTextureBits = GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
+                                      GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
+                                      GL_PIXEL_BUFFER_BARRIER_BIT;
+  GLbitfield bits = 0;
+  for (const rb::BufferBarrier& x : b.buffers)
+    if (x.dependency.srcAccess & rb::kAccessShaderWrite) bits |= memoryBarrierBits(x.dependency.dstAccess) & kBufferBits;
+  for (const rb::TextureBarrier& x : b.textures)
+    if (x.dependency.srcAccess & rb::kAccessShaderWrite)
+      bits |= memoryBarrierBits(x.dependency.dstAccess) & kTextureBits;
   if (bits) gl_.MemoryBarrier(bits);
 }
 

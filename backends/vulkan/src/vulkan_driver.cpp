@@ -20,7 +20,6 @@ VulkanDriver::~VulkanDriver() {
   for (auto& f : free_) destroyFrame(*f);
   free_.clear();
   ctx_->completedSerial = inFlight_.lastSubmitted();
-  ctx_->destroyRetired(true);
   // The device and instance go with the last object holding the context.
 }
 
@@ -187,12 +186,6 @@ void VulkanDriver::retire(rhi::SubmitId serial, std::unique_ptr<Frame> f) {
   ctx_->completedSerial = serial;
   check(vkResetFences(ctx_->device, 1, &f->fence), "vkResetFences", describeObject("submission", f->name));
   recycle(std::move(f));
-  bool anyRetired;
-  {
-    std::lock_guard lock(ctx_->pendingMutex);
-    anyRetired = !ctx_->retired.empty();
-  }
-  if (anyRetired) ctx_->destroyRetired(false);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -225,64 +218,14 @@ rhi::SubmitId VulkanDriver::submit(std::unique_ptr<rb::Encoder> encoder) {
   if (!enc) throw Error("Vulkan driver: submit() got an encoder of another backend");
   std::unique_ptr<Frame> f = enc->finish();
   encoder.reset();
-  const rhi::SubmitId serial = inFlight_.next();
-  const std::string what = describeObject("submission", f->name);
-
-  VkCommandBuffer cmds[2];
-  uint32_t count = 0;
-  {
-    // New images' one-time UNDEFINED -> GENERAL transition, ahead of this submission's commands
-    // (same vkQueueSubmit, earlier in submission order, so the barrier orders them).
-    std::lock_guard lock(ctx_->pendingMutex);
-    if (!ctx_->pendingInit.empty()) {
-      try {
-        if (!f->initCmd) {
-          VkCommandBufferAllocateInfo ai = vkStruct<VkCommandBufferAllocateInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO);
-          ai.commandPool = f->pool;
-          ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-          ai.commandBufferCount = 1;
-          check(vkAllocateCommandBuffers(ctx_->device, &ai, &f->initCmd), "vkAllocateCommandBuffers", what);
-        }
-        VkCommandBufferBeginInfo bi = vkStruct<VkCommandBufferBeginInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO);
-        bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-        check(vkBeginCommandBuffer(f->initCmd, &bi), "vkBeginCommandBuffer", what);
-        std::vector<VkImageMemoryBarrier> barriers;
-        barriers.reserve(ctx_->pendingInit.size());
-        for (VulkanTexture* t : ctx_->pendingInit) {
-          VkImageMemoryBarrier b = vkStruct<VkImageMemoryBarrier>(VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER);
-          b.srcAccessMask = 0;
-          b.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
-          b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-          b.newLayout = VK_IMAGE_LAYOUT_GENERAL;
-          b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-          b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-          b.image = t->image;
-          b.subresourceRange = {t->aspect, 0, VK_REMAINING_MIP_LEVELS, 0, VK_REMAINING_ARRAY_LAYERS};
-          barriers.push_back(b);
-        }
-        vkCmdPipelineBarrier(f->initCmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
-                             0, 0, nullptr, 0, nullptr, static_cast<uint32_t>(barriers.size()),
-                             barriers.data());
-        check(vkEndCommandBuffer(f->initCmd), "vkEndCommandBuffer", what);
-      } catch (...) {
-        recycle(std::move(f));
-        throw;
-      }
-      cmds[count++] = f->initCmd;
-    }
-    cmds[count++] = f->cmd;
-
-    VkSubmitInfo si = vkStruct<VkSubmitInfo>(VK_STRUCTURE_TYPE_SUBMIT_INFO);
-    si.commandBufferCount = count;
-    si.pCommandBuffers = cmds;
-    const VkResult r = vkQueueSubmit(ctx_->queue, 1, &si, f->fence);
-    if (r != VK_SUCCESS) {
-      recycle(std::move(f));
-      fail("vkQueueSubmit", what, r);
-    }
-    for (VulkanTexture* t : ctx_->pendingInit) t->initSerial = serial;
-    ctx_->pendingInit.clear();
-    ctx_->nextSerial = serial + 1;
+  VkSubmitInfo si = vkStruct<VkSubmitInfo>(VK_STRUCTURE_TYPE_SUBMIT_INFO);
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &f->cmd;
+  const VkResult r = vkQueueSubmit(ctx_->queue, 1, &si, f->fence);
+  if (r != VK_SUCCESS) {
+    const std::string what = describeObject("submission", f->name);
+    recycle(std::move(f));
+    fail("vkQueueSubmit", what, r);
   }
   return inFlight_.push(std::move(f));
 }

@@ -91,14 +91,46 @@ std::unique_ptr<Frame> VulkanEncoder::finish() {
 }
 
 void VulkanEncoder::barrier(const rb::Barrier& b) {
-  VkPipelineStageFlags src = toVkPipelineStages(b.srcStages) & ctx_->stageMask;
-  VkPipelineStageFlags dst = toVkPipelineStages(b.dstStages) & ctx_->stageMask;
-  VkMemoryBarrier mb = vkStruct<VkMemoryBarrier>(VK_STRUCTURE_TYPE_MEMORY_BARRIER);
-  mb.srcAccessMask = src ? toVkAccess(b.srcAccess) : 0;
-  mb.dstAccessMask = dst ? toVkAccess(b.dstAccess) : 0;
+  VkPipelineStageFlags src = 0, dst = 0;
+  bufferBarriers_.clear();
+  imageBarriers_.clear();
+  // Access masks only with a stage that performs them (geometry may be masked off the device).
+  auto masks = [&](const rb::Dependency& d, VkAccessFlags& srcAccess, VkAccessFlags& dstAccess) {
+    const VkPipelineStageFlags s = toVkPipelineStages(d.srcStages) & ctx_->stageMask;
+    const VkPipelineStageFlags t = toVkPipelineStages(d.dstStages) & ctx_->stageMask;
+    srcAccess = s ? toVkAccess(d.srcAccess) : 0;
+    dstAccess = t ? toVkAccess(d.dstAccess) : 0;
+    src |= s;
+    dst |= t;
+  };
+  for (const rb::BufferBarrier& x : b.buffers) {
+    VkBufferMemoryBarrier v = vkStruct<VkBufferMemoryBarrier>(VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER);
+    masks(x.dependency, v.srcAccessMask, v.dstAccessMask);
+    v.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    v.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    v.buffer = buf(x.buffer)->buffer;
+    v.offset = 0;
+    v.size = VK_WHOLE_SIZE;
+    bufferBarriers_.push_back(v);
+  }
+  for (const rb::TextureBarrier& x : b.textures) {
+    const VulkanTexture* t = tex(x.texture);
+    VkImageMemoryBarrier v = vkStruct<VkImageMemoryBarrier>(VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER);
+    masks(x.dependency, v.srcAccessMask, v.dstAccessMask);
+    v.oldLayout = toVk(x.oldLayout);
+    v.newLayout = toVk(x.newLayout);
+    v.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    v.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    v.image = t->image;
+    // A 3D texture's one tracked layer is its whole depth: Vulkan's array layer 0.
+    v.subresourceRange = {t->aspect, x.baseMip, x.mipCount, t->desc.type == rhi::TextureType::Tex3D ? 0u : x.baseLayer,
+                          t->desc.type == rhi::TextureType::Tex3D ? 1u : x.layerCount};
+    imageBarriers_.push_back(v);
+  }
   if (!src) src = VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT;
   if (!dst) dst = VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT;
-  vkCmdPipelineBarrier(cmd_, src, dst, 0, 1, &mb, 0, nullptr, 0, nullptr);
+  vkCmdPipelineBarrier(cmd_, src, dst, 0, 0, nullptr, static_cast<uint32_t>(bufferBarriers_.size()),
+                       bufferBarriers_.data(), static_cast<uint32_t>(imageBarriers_.size()), imageBarriers_.data());
 }
 
 void VulkanEncoder::beginTimedPass(std::string_view name, uint32_t timestampIndex) {
@@ -126,7 +158,7 @@ void VulkanEncoder::beginRenderPass(const rb::ResolvedRenderPass& pass) {
     VkRenderingAttachmentInfo& c = colors[i];
     c = vkStruct<VkRenderingAttachmentInfo>(VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO);
     c.imageView = attachmentView(tex(a.texture), a.mip, a.layer);
-    c.imageLayout = VK_IMAGE_LAYOUT_GENERAL;
+    c.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     c.loadOp = toVk(a.load);
     c.storeOp = toVk(a.store);
     c.clearValue.color = clearColor(a.format, a.clear);
@@ -135,7 +167,7 @@ void VulkanEncoder::beginRenderPass(const rb::ResolvedRenderPass& pass) {
   if (pass.depth.texture) {
     const rb::ResolvedAttachment& a = pass.depth;
     depth.imageView = attachmentView(tex(a.texture), a.mip, a.layer);
-    depth.imageLayout = VK_IMAGE_LAYOUT_GENERAL;
+    depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
     depth.loadOp = toVk(a.load);
     depth.storeOp = toVk(a.store);
     depth.clearValue.depthStencil = {a.clear[0], 0};
@@ -258,7 +290,7 @@ void VulkanEncoder::setBindings(std::span<const rb::ResolvedBinding> bindings) {
         VulkanTexture* t = tex(b.texture);
         const rhi::TextureType shaderType = info < p->bindings.size() ? p->bindings[info].textureType : t->desc.type;
         VkDescriptorImageInfo& ii = imageInfos_[i];
-        ii.imageLayout = VK_IMAGE_LAYOUT_GENERAL;
+        ii.imageLayout = toVk(b.layout);
         if (b.type == rhi::BindingType::SampledTexture) {
           uint32_t baseLayer = b.range.baseLayer, layerCount = b.range.layerCount;
           const VkImageViewType vt = viewTypeFor(shaderType, t, baseLayer, layerCount);
@@ -352,14 +384,14 @@ void VulkanEncoder::copyBufferToTexture(rb::BufferObject* src, rb::TextureObject
                                         const rhi::BufferTextureCopy& region) {
   VulkanTexture* t = tex(dst);
   const VkBufferImageCopy r = bufferImageRegion(t, region);
-  vkCmdCopyBufferToImage(cmd_, buf(src)->buffer, t->image, VK_IMAGE_LAYOUT_GENERAL, 1, &r);
+  vkCmdCopyBufferToImage(cmd_, buf(src)->buffer, t->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &r);
 }
 
 void VulkanEncoder::copyTextureToBuffer(rb::TextureObject* src, rb::BufferObject* dst,
                                         const rhi::BufferTextureCopy& region) {
   VulkanTexture* t = tex(src);
   const VkBufferImageCopy r = bufferImageRegion(t, region);
-  vkCmdCopyImageToBuffer(cmd_, t->image, VK_IMAGE_LAYOUT_GENERAL, buf(dst)->buffer, 1, &r);
+  vkCmdCopyImageToBuffer(cmd_, t->image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buf(dst)->buffer, 1, &r);
 }
 
 void VulkanEncoder::copyTexture(rb::TextureObject* srcObj, rb::TextureObject* dstObj,
@@ -376,7 +408,8 @@ void VulkanEncoder::copyTexture(rb::TextureObject* srcObj, rb::TextureObject* ds
   r.dstOffset = {int32_t(c.dstX), int32_t(c.dstY), d3 ? int32_t(c.dstLayer) : 0};
   // Between a 3D and a 2D (array) image, the 2D side's layers meet the 3D side's slices.
   r.extent = {c.width, c.height, (s3 || d3) ? layers : 1u};
-  vkCmdCopyImage(cmd_, s->image, VK_IMAGE_LAYOUT_GENERAL, d->image, VK_IMAGE_LAYOUT_GENERAL, 1, &r);
+  vkCmdCopyImage(cmd_, s->image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, d->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                 1, &r);
 }
 
 void VulkanEncoder::fillBuffer(rb::BufferObject* dst, uint64_t offset, uint64_t size, uint32_t value) {

@@ -222,4 +222,17 @@ void fillFormatCaps(const Context& ctx, rhi::Capabilities& caps) {
   }
 }
 
+VkImageLayout toVk(rb::Layout layout) {
+  switch (layout) {
+    case rb::Layout::Undefined: return VK_IMAGE_LAYOUT_UNDEFINED;
+    case rb::Layout::General: return VK_IMAGE_LAYOUT_GENERAL;
+    case rb::Layout::ColorAttachment: return VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    case rb::Layout::DepthAttachment: return VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    case rb::Layout::ShaderRead: return VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    case rb::Layout::TransferSrc: return VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    case rb::Layout::TransferDst: return VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+  }
+  return VK_IMAGE_LAYOUT_GENERAL;
+}
+
 }  // namespace squall::backends::vulkan

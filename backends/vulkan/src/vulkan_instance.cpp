@@ -24,7 +24,6 @@ std::string describeObject(std::string_view kind, std::string_view name) {
 Context::~Context() {
   if (device) {
     vkDeviceWaitIdle(device);
-    destroyRetired(true);
     memory.reset();
     vkDestroyDevice(device, nullptr);
   }
@@ -53,22 +52,6 @@ void Context::beginLabel(VkCommandBuffer cmd, std::string_view label) const {
 void Context::endLabel(VkCommandBuffer cmd) const {
   if (!debugNames || !cmdEndLabel) return;
   cmdEndLabel(cmd);
-}
-
-void Context::destroyRetired(bool all) {
-  std::lock_guard lock(pendingMutex);
-  const rhi::SubmitId done = completedSerial.load();
-  auto keep = retired.begin();
-  for (auto it = retired.begin(); it != retired.end(); ++it) {
-    if (all || it->serial <= done) {
-      for (VkImageView v : it->views) vkDestroyImageView(device, v, nullptr);
-      vkDestroyImage(device, it->image, nullptr);
-      memory->free(it->memory);
-    } else {
-      *keep++ = std::move(*it);
-    }
-  }
-  retired.erase(keep, retired.end());
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -10,9 +10,11 @@
 //   vulkan_encoder.cpp    the Encoder: one command buffer per submission
 //   vulkan_driver.cpp     the Driver: objects, submissions, fences, timestamps, entry()
 //
-// Every image lives in VK_IMAGE_LAYOUT_GENERAL for its whole life (one UNDEFINED -> GENERAL
-// transition, recorded ahead of the first submission after its creation), so the rhi's barriers
-// are global memory barriers and no per-image layout is tracked.
+// Images start in VK_IMAGE_LAYOUT_UNDEFINED; the rhi's hazard tracker keeps each subresource's
+// layout and hands the backend per-image and per-buffer barriers with the transitions each use
+// needs (driver.h: Barrier). Attachments, copies and descriptors use the layouts the tracker
+// chose (attachments and copies always their optimal layouts; descriptors as ResolvedBinding
+// says).
 #pragma once
 
 #include <squall/platforms/vulkan_instance.h>
@@ -75,18 +77,10 @@ VkShaderStageFlags toVkStages(uint32_t shaderStages);  // rhi::ShaderStage bits
 VkPipelineStageFlags toVkPipelineStages(uint32_t stages);  // rb::Stage bits
 VkAccessFlags toVkAccess(uint32_t access);                 // rb::Access bits
 VkImageAspectFlags aspectOf(rhi::Format f);
+VkImageLayout toVk(rb::Layout layout);
 
 // ---------------------------------------------------------------------------------------------
 struct VulkanTexture;
-
-// A retired image whose one-time layout transition may still be in flight (created and
-// destroyed before the submission carrying the transition completed).
-struct Retired {
-  rhi::SubmitId serial = 0;
-  VkImage image = VK_NULL_HANDLE;
-  Allocation memory;
-  std::vector<VkImageView> views;
-};
 
 // The instance, device and everything the objects need; shared (shared_ptr) by the driver and
 // every object so that destruction order never leaves an object without its device.
@@ -123,12 +117,6 @@ struct Context {
   std::mutex messagesMutex;
   std::vector<std::string> messages;
 
-  // Images created since the last submission: their UNDEFINED -> GENERAL transition is recorded
-  // ahead of the next submission's commands.
-  std::mutex pendingMutex;
-  std::vector<VulkanTexture*> pendingInit;
-  std::vector<Retired> retired;
-  rhi::SubmitId nextSerial = 1;                  // the serial the next submission will get
   std::atomic<rhi::SubmitId> completedSerial{0};
 
   Context() = default;
@@ -143,8 +131,6 @@ struct Context {
   }
   void beginLabel(VkCommandBuffer cmd, std::string_view label) const;
   void endLabel(VkCommandBuffer cmd) const;
-
-  void destroyRetired(bool all);  // frees retired images whose serial completed (or all)
 };
 
 // Creates the instance (through the platform) and the device; fills info and the parts of caps
@@ -175,7 +161,6 @@ struct VulkanTexture final : rb::TextureObject {
   VkFormat format = VK_FORMAT_UNDEFINED;
   VkImageAspectFlags aspect = 0;
   uint32_t arrayLayers = 1;  // Vulkan array layers (6 for cubes, 1 for 3D)
-  rhi::SubmitId initSerial = 0;  // submission carrying the layout transition (0: not yet)
 
   struct View {
     VkImageViewType type;
@@ -241,7 +226,6 @@ std::unique_ptr<rb::PipelineObject> createComputePipeline(
 struct Frame {
   VkCommandPool pool = VK_NULL_HANDLE;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
-  VkCommandBuffer initCmd = VK_NULL_HANDLE;  // image layout transitions, allocated on demand
   VkFence fence = VK_NULL_HANDLE;
   std::vector<VkDescriptorPool> descriptorPools;
   size_t descriptorPool = 0;  // the pool allocations currently come from
@@ -277,6 +261,8 @@ class VulkanEncoder final : public rb::Encoder {
   std::vector<VkWriteDescriptorSet> writes_;
   std::vector<VkDescriptorBufferInfo> bufferInfos_;
   std::vector<VkDescriptorImageInfo> imageInfos_;
+  std::vector<VkBufferMemoryBarrier> bufferBarriers_;  // scratch of barrier()
+  std::vector<VkImageMemoryBarrier> imageBarriers_;
 };
 
 class VulkanDriver final : public rb::Driver {

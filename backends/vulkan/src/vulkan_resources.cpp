@@ -78,22 +78,6 @@ std::unique_ptr<rb::BufferObject> createBuffer(const std::shared_ptr<Context>& c
 // Textures.
 
 VulkanTexture::~VulkanTexture() {
-  {
-    std::lock_guard lock(ctx->pendingMutex);
-    auto it = std::find(ctx->pendingInit.begin(), ctx->pendingInit.end(), this);
-    if (it != ctx->pendingInit.end()) {
-      ctx->pendingInit.erase(it);  // never reached the GPU
-    } else if (initSerial > ctx->completedSerial.load()) {
-      // Its layout transition may still be executing: free it once that submission completed.
-      Retired r;
-      r.serial = initSerial;
-      r.image = image;
-      r.memory = memory;
-      for (const View& v : views) r.views.push_back(v.view);
-      ctx->retired.push_back(std::move(r));
-      return;
-    }
-  }
   VkDevice d = ctx->device;
   for (const View& v : views) vkDestroyImageView(d, v.view, nullptr);
   if (image) vkDestroyImage(d, image, nullptr);
@@ -183,10 +167,6 @@ std::unique_ptr<rb::TextureObject> createTexture(const std::shared_ptr<Context>&
   }
   ctx->name(VK_OBJECT_TYPE_IMAGE, t->image, desc.name);
   if (t->memory.dedicated) ctx->name(VK_OBJECT_TYPE_DEVICE_MEMORY, t->memory.memory, desc.name);
-  {
-    std::lock_guard lock(ctx->pendingMutex);
-    ctx->pendingInit.push_back(t.get());
-  }
   return t;
 }
 

@@ -45,8 +45,8 @@ struct PipelineObject {
 };
 
 // Pipeline stages and memory accesses, as Vulkan's synchronization model names them. The rhi's
-// hazard tracker computes barriers in these terms; GL maps them to glMemoryBarrier bits, the
-// CPU backend to a join of its workers.
+// hazard tracker computes barriers in these terms, per resource; GL maps them to glMemoryBarrier
+// bits, the CPU backend to nothing (its commands run one after another).
 enum Stage : uint32_t {
   kStageDrawIndirect = 1u << 0,
   kStageVertexInput = 1u << 1,
@@ -79,12 +79,48 @@ enum Access : uint32_t {
 constexpr uint32_t kWriteAccesses = kAccessShaderWrite | kAccessColorWrite | kAccessDepthWrite |
                                     kAccessTransferWrite | kAccessHostWrite;
 
-// A global memory + execution dependency: everything in srcStages that did srcAccess happens
-// before, and is visible to, dstAccess in dstStages. (All images stay in one general layout on
-// Vulkan, so no per-image transitions are needed; see docs/hazards.md.)
-struct Barrier {
+// What a use of a texture subresource needs its layout to be (Vulkan's image layouts; GL and the
+// CPU backend have none). The rhi's hazard tracker keeps each subresource's layout and moves it
+// with the barrier before the use: attachments are in ColorAttachment/DepthAttachment, sampled
+// textures in ShaderRead, copies in TransferSrc/TransferDst, storage images in General (and so
+// is a subresource that one command or render pass uses in two ways at once, e.g. sampled and
+// as a storage image).
+enum class Layout : uint8_t {
+  Undefined,  // a new texture, or contents about to be overwritten whole (cleared attachment)
+  General,
+  ColorAttachment,
+  DepthAttachment,
+  ShaderRead,
+  TransferSrc,
+  TransferDst,
+};
+
+// A memory + execution dependency: everything in srcStages that did srcAccess happens before,
+// and is visible to, dstAccess in dstStages.
+struct Dependency {
   uint32_t srcStages = 0, srcAccess = 0;
   uint32_t dstStages = 0, dstAccess = 0;
+};
+
+// One resource's part of a barrier: a whole buffer...
+struct BufferBarrier {
+  BufferObject* buffer = nullptr;
+  Dependency dependency;
+};
+// ...or a range of a texture's subresources (for 3D textures the one layer is all slices), with
+// the layout they leave (oldLayout; Undefined: the contents may be discarded) and enter.
+struct TextureBarrier {
+  TextureObject* texture = nullptr;
+  Dependency dependency;
+  uint32_t baseMip = 0, mipCount = 1, baseLayer = 0, layerCount = 1;
+  Layout oldLayout = Layout::Undefined, newLayout = Layout::General;
+};
+
+// What the next command (or render pass) needs: exactly the resources it uses that an earlier
+// command wrote, read or left in another layout. Never empty when an Encoder gets it.
+struct Barrier {
+  std::span<const BufferBarrier> buffers;
+  std::span<const TextureBarrier> textures;
 };
 
 struct ResolvedAttachment {
@@ -112,6 +148,7 @@ struct ResolvedBinding {
   TextureObject* texture = nullptr;  // textures
   SamplerObject* sampler = nullptr;  // sampled textures
   TextureRange range;  // sampled: mips/layers (resolved, no ~0u); storage: baseMip is the mip
+  Layout layout = Layout::General;  // textures: the layout the range is in (the barrier before put it there)
 };
 
 // The type an Encoder method receives for a parameter that commands.inc declares as T: a
