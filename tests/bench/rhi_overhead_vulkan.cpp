@@ -114,7 +114,7 @@ struct RawSide {
     fci.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
     vk(vkCreateFence(d, &fci, nullptr, &fence), "vkCreateFence");
 
-    // Target image, kept in GENERAL like the rhi's.
+    // Target image, kept in COLOR_ATTACHMENT_OPTIMAL as the rhi's tracker keeps it between passes.
     VkImageCreateInfo ici{};
     ici.sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO;
     ici.imageType = VK_IMAGE_TYPE_2D;
@@ -267,20 +267,20 @@ struct RawSide {
     cci.layout = touchLayout;
     vk(vkCreateComputePipelines(d, VK_NULL_HANDLE, 1, &cci, nullptr, &touch), "vkCreateComputePipelines");
 
-    // One-time: image to GENERAL, counters zeroed.
+    // One-time: image to its attachment layout, counters zeroed.
     begin();
     VkImageMemoryBarrier ib{};
     ib.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
     ib.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
     ib.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    ib.newLayout = VK_IMAGE_LAYOUT_GENERAL;
+    ib.newLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     ib.srcQueueFamilyIndex = ib.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     ib.image = image;
     ib.subresourceRange = vci.subresourceRange;
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr,
                          0, nullptr, 1, &ib);
     vkCmdFillBuffer(cmd, buffer, 0, VK_WHOLE_SIZE, 0);
-    memoryBarrier(VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+    bufferBarrier(VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                   VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     submitAndWait();
   }
@@ -314,13 +314,30 @@ struct RawSide {
     vkBeginCommandBuffer(cmd, &bi);
   }
 
-  void memoryBarrier(VkPipelineStageFlags src, VkAccessFlags srcAccess, VkPipelineStageFlags dst,
+  // The barriers the rhi places: per resource (the counters buffer; the target image, whose
+  // layout stays COLOR_ATTACHMENT_OPTIMAL).
+  void bufferBarrier(VkPipelineStageFlags src, VkAccessFlags srcAccess, VkPipelineStageFlags dst,
                      VkAccessFlags dstAccess) {
-    VkMemoryBarrier mb{};
-    mb.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
-    mb.srcAccessMask = srcAccess;
-    mb.dstAccessMask = dstAccess;
-    vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, nullptr, 0, nullptr);
+    VkBufferMemoryBarrier bb{};
+    bb.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
+    bb.srcAccessMask = srcAccess;
+    bb.dstAccessMask = dstAccess;
+    bb.srcQueueFamilyIndex = bb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    bb.buffer = buffer;
+    bb.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(cmd, src, dst, 0, 0, nullptr, 1, &bb, 0, nullptr);
+  }
+  void imageBarrier(VkPipelineStageFlags src, VkAccessFlags srcAccess, VkPipelineStageFlags dst,
+                    VkAccessFlags dstAccess) {
+    VkImageMemoryBarrier ib{};
+    ib.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
+    ib.srcAccessMask = srcAccess;
+    ib.dstAccessMask = dstAccess;
+    ib.oldLayout = ib.newLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    ib.srcQueueFamilyIndex = ib.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    ib.image = image;
+    ib.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vkCmdPipelineBarrier(cmd, src, dst, 0, 0, nullptr, 0, nullptr, 1, &ib);
   }
 
   void submitAndWait() {
@@ -338,13 +355,13 @@ struct RawSide {
     begin();
     // The rhi orders this pass's attachment writes after the previous iteration's (write after
     // write across submissions); the same barrier here.
-    memoryBarrier(VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+    imageBarrier(VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
                   VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
                   VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
     VkRenderingAttachmentInfo color{};
     color.sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO;
     color.imageView = view;
-    color.imageLayout = VK_IMAGE_LAYOUT_GENERAL;
+    color.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
     color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
     VkRenderingInfo ri{};
@@ -381,7 +398,7 @@ struct RawSide {
     };
     const std::vector<uint32_t> before = read();
     recordDispatches(kCounters);
-    memoryBarrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+    bufferBarrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                   VK_ACCESS_HOST_READ_BIT);
     submitAndWait();
     std::vector<uint32_t> after = read();
@@ -392,7 +409,7 @@ struct RawSide {
   void recordDispatches(int64_t n) {
     begin();
     // Previous iteration's writes -> this one's reads and writes.
-    memoryBarrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+    bufferBarrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                   VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, touch);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, touchLayout, 0, 1, &set, 0, nullptr);
@@ -401,7 +418,7 @@ struct RawSide {
       // Fairness: every dispatch reads and writes the same buffer, so the rhi's hazard tracker
       // puts a compute->compute barrier between each pair; the raw path places the same one.
       if (i > 0)
-        memoryBarrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+        bufferBarrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
       vkCmdPushConstants(cmd, touchLayout, VK_SHADER_STAGE_COMPUTE_BIT, 0, 4, &index);
       vkCmdDispatch(cmd, 1, 1, 1);
