@@ -627,9 +627,23 @@ struct Walker {
     }
     enc.setBindings(scratch);
   }
-  void operator()(const cmd::PushConstants& c) {
-    enc.pushConstants(c.offset, std::span(s.data).subspan(c.dataOffset, c.size));
+  // Push constants are handed over after a barrier that follows them in the list, just before
+  // the next command that is not a barrier (the order of state and barriers does not matter to
+  // the API): on lavapipe, push constants set before a barrier's drain cost the submitting
+  // thread about twice the CPU time per dispatch (squall_bench_rhi_overhead, README).
+  void operator()(const cmd::PushConstants& c) { pendingPushes.push_back(&c); }
+  void flushPushes() {
+    for (const cmd::PushConstants* c : pendingPushes)
+      enc.pushConstants(c->offset, std::span(s.data).subspan(c->dataOffset, c->size));
+    pendingPushes.clear();
   }
+  void walk(const Command& c) {
+    if (!pendingPushes.empty() && !std::holds_alternative<cmd::PushConstants>(c) &&
+        !std::holds_alternative<cmd::Barrier>(c))
+      flushPushes();
+    std::visit(*this, c);
+  }
+  std::vector<const cmd::PushConstants*> pendingPushes;
 };
 
 }  // namespace
@@ -665,8 +679,9 @@ SubmitId Device::submit(CommandList&& list) {
 
   const bool ts = caps().timestamps && s.timestamps;
   auto enc = d.driver->begin(s.name, ts ? uint32_t(s.passNames.size() * 2) : 0);
-  Walker walker{d, s, *enc, transient ? transient->buffer.get() : nullptr, d.barriers, {}};
-  for (const Command& c : s.commands) std::visit(walker, c);
+  Walker walker{d, s, *enc, transient ? transient->buffer.get() : nullptr, d.barriers, {}, {}};
+  for (const Command& c : s.commands) walker.walk(c);
+  walker.flushPushes();
   // Host reads of Readback buffers written here need the writes made visible to the host.
   for (const auto& r : s.buffers) {
     auto& b = d.buffers.get(Buffer{r.index, r.generation});
