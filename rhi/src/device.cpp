@@ -628,9 +628,10 @@ struct Walker {
     enc.setBindings(scratch);
   }
   // Push constants are handed over after a barrier that follows them in the list, just before
-  // the next command that is not a barrier (the order of state and barriers does not matter to
-  // the API): on lavapipe, push constants set before a barrier's drain cost the submitting
-  // thread about twice the CPU time per dispatch (squall_bench_rhi_overhead, README).
+  // the next command that is not a barrier (state and barriers commute in the API): the order a
+  // hand-written Vulkan program uses, and on lavapipe the cheaper one (the raw side of
+  // squall_bench_rhi_overhead took 4.3 ms of CPU per 10,000 dispatches with push constants after
+  // each barrier, 7.6-7.9 ms with them before).
   void operator()(const cmd::PushConstants& c) { pendingPushes.push_back(&c); }
   void flushPushes() {
     for (const cmd::PushConstants* c : pendingPushes)
