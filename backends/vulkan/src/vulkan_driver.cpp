@@ -19,7 +19,6 @@ VulkanDriver::~VulkanDriver() {
   inFlight_.drain([&](rhi::SubmitId, std::unique_ptr<Frame> f) { destroyFrame(*f); });
   for (auto& f : free_) destroyFrame(*f);
   free_.clear();
-  ctx_->completedSerial = inFlight_.lastSubmitted();
   // The device and instance go with the last object holding the context.
 }
 
@@ -183,7 +182,6 @@ void VulkanDriver::retire(rhi::SubmitId serial, std::unique_ptr<Frame> f) {
     }
     timestamps_.keep(serial, std::move(ns));
   }
-  ctx_->completedSerial = serial;
   check(vkResetFences(ctx_->device, 1, &f->fence), "vkResetFences", describeObject("submission", f->name));
   recycle(std::move(f));
 }

@@ -117,8 +117,6 @@ struct Context {
   std::mutex messagesMutex;
   std::vector<std::string> messages;
 
-  std::atomic<rhi::SubmitId> completedSerial{0};
-
   Context() = default;
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
