@@ -103,7 +103,21 @@ MemoryAllocator::MemoryAllocator(MemoryBacking& backing, const VkPhysicalDeviceM
       granularity_(std::max<VkDeviceSize>(1, limits.bufferImageGranularity)),
       atom_(std::max<VkDeviceSize>(1, limits.nonCoherentAtomSize)),
       maxAllocationSize_(maxAllocationSize),
+      maxAllocationCount_(limits.maxMemoryAllocationCount),
       blocks_(props.memoryTypeCount) {}
+
+uint64_t MemoryAllocator::liveAllocations() const {
+  uint64_t n = dedicated_;
+  for (const auto& type : blocks_) n += type.size();
+  return n;
+}
+
+void MemoryAllocator::checkCount(const MemoryRequest& r, uint32_t type, VkDeviceSize size) const {
+  if (maxAllocationCount_ && liveAllocations() >= maxAllocationCount_)
+    failAllocation(r, type, size, VK_SUCCESS,
+                   "the device allows " + std::to_string(maxAllocationCount_) +
+                       " live allocations (maxMemoryAllocationCount) and all are in use");
+}
 
 MemoryAllocator::~MemoryAllocator() {
   for (auto& type : blocks_)
@@ -208,6 +222,7 @@ Allocation MemoryAllocator::allocate(const MemoryRequest& r) {
     dai.buffer = r.buffer;
     dai.image = r.image;
     const bool named = r.requiresDedicated || r.prefersDedicated;
+    checkCount(r, type, size);
     VkDeviceMemory mem = VK_NULL_HANDLE;
     const VkResult res = backing_.allocate(type, size, named ? &dai : nullptr, &mem);
     if (res != VK_SUCCESS) failAllocation(r, type, size, res, "the driver refused a dedicated allocation");
@@ -245,6 +260,7 @@ Allocation MemoryAllocator::allocate(const MemoryRequest& r) {
     if (place(*b)) return a;
 
   // No room: a new block (halved while the driver refuses, down to what this resource needs).
+  checkCount(r, type, blockSize);
   VkDeviceSize tryBytes = blockSize;
   VkResult res = VK_SUCCESS;
   for (;;) {

@@ -132,6 +132,9 @@ class MemoryAllocator {
     std::byte* mapped = nullptr;
     BlockSpace space;
   };
+  uint64_t liveAllocations() const;  // blocks + dedicated
+  // Throws when one more VkDeviceMemory would pass maxMemoryAllocationCount.
+  void checkCount(const MemoryRequest& r, uint32_t type, VkDeviceSize size) const;
   [[noreturn]] void failAllocation(const MemoryRequest& r, uint32_t type, VkDeviceSize size, VkResult result,
                                    std::string_view why) const;
   uint32_t findType(uint32_t typeBits, VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred) const;
@@ -139,6 +142,7 @@ class MemoryAllocator {
   MemoryBacking& backing_;
   VkPhysicalDeviceMemoryProperties props_;
   VkDeviceSize granularity_, atom_, maxAllocationSize_;
+  uint32_t maxAllocationCount_;  // VkPhysicalDeviceLimits::maxMemoryAllocationCount (0: none)
   mutable std::mutex mutex_;
   std::vector<std::vector<std::unique_ptr<Block>>> blocks_;  // per memory type
   uint64_t dedicated_ = 0, dedicatedBytes_ = 0, resources_ = 0, usedBytes_ = 0;

@@ -254,6 +254,30 @@ TEST(MemoryAllocator, AnAllocationThatCannotBeSatisfiedIsAnErrorNamingTheResourc
   a.free(first);
 }
 
+TEST(MemoryAllocator, TheDevicesAllocationCountLimitIsAnErrorNamingIt) {
+  FakeDevice dev;
+  dev.limits.maxMemoryAllocationCount = 2;
+  FakeHeap heap(VkDeviceSize(1) << 30);
+  MemoryAllocator a(heap, dev.props, dev.limits, 0);
+  // One block (64 MiB) and one dedicated allocation are the two the device allows.
+  Allocation small = a.allocate(request(1 << 20, 256));
+  Allocation big = a.allocate(request(40 << 20, 256));
+  ASSERT_TRUE(big.dedicated);
+  // More resources in the block need no new allocation.
+  Allocation more = a.allocate(request(1 << 20, 256));
+  EXPECT_EQ(more.memory, small.memory);
+  try {
+    a.allocate(request(40 << 20, 256, rhi::Memory::Device, "texture 'third'"));
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("texture 'third'"), std::string::npos) << m;
+    EXPECT_NE(m.find("allows 2 live allocations (maxMemoryAllocationCount)"), std::string::npos) << m;
+  }
+  EXPECT_EQ(heap.live_.size(), 2u);
+  for (auto* x : {&small, &big, &more}) a.free(*x);
+}
+
 // ---------------------------------------------------------------------------------------------
 // On the device: 100,000 buffers and textures of mixed sizes created and destroyed, a window
 // of them alive at a time, their contents checked now and then (an overlap of two resources'
