@@ -4,19 +4,24 @@
 //   vulkan_instance.cpp   the Context and the VkDevice (the instance, its debug messenger and
 //                         the physical device come from platforms/context/vulkan)
 //   vulkan_format.cpp     format / enum mappings and the capabilities report
-//   vulkan_resources.cpp  buffers, textures (+ cached views), samplers, memory
+//   vulkan_memory.cpp     device memory: blocks per memory type, resources placed in them
+//   vulkan_resources.cpp  buffers, textures (+ cached views), samplers
 //   vulkan_pipeline.cpp   shader modules, descriptor set layouts, pipelines
 //   vulkan_encoder.cpp    the Encoder: one command buffer per submission
 //   vulkan_driver.cpp     the Driver: objects, submissions, fences, timestamps, entry()
 //
-// Every image lives in VK_IMAGE_LAYOUT_GENERAL for its whole life (one UNDEFINED -> GENERAL
-// transition, recorded ahead of the first submission after its creation), so the rhi's barriers
-// are global memory barriers and no per-image layout is tracked.
+// Images start in VK_IMAGE_LAYOUT_UNDEFINED; the rhi's hazard tracker keeps each subresource's
+// layout and hands the backend per-image and per-buffer barriers with the transitions each use
+// needs (driver.h: Barrier). Attachments, copies and descriptors use the layouts the tracker
+// chose (attachments and copies always their optimal layouts; descriptors as ResolvedBinding
+// says).
 #pragma once
 
 #include <squall/platforms/vulkan_instance.h>
 #include <squall/rhi/backend_support.h>
 #include <squall/rhi/driver.h>
+
+#include "vulkan_memory.h"
 
 #include <vulkan/vulkan.h>
 
@@ -72,18 +77,10 @@ VkShaderStageFlags toVkStages(uint32_t shaderStages);  // rhi::ShaderStage bits
 VkPipelineStageFlags toVkPipelineStages(uint32_t stages);  // rb::Stage bits
 VkAccessFlags toVkAccess(uint32_t access);                 // rb::Access bits
 VkImageAspectFlags aspectOf(rhi::Format f);
+VkImageLayout toVk(rb::Layout layout);
 
 // ---------------------------------------------------------------------------------------------
 struct VulkanTexture;
-
-// A retired image whose one-time layout transition may still be in flight (created and
-// destroyed before the submission carrying the transition completed).
-struct Retired {
-  rhi::SubmitId serial = 0;
-  VkImage image = VK_NULL_HANDLE;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
-  std::vector<VkImageView> views;
-};
 
 // The instance, device and everything the objects need; shared (shared_ptr) by the driver and
 // every object so that destruction order never leaves an object without its device.
@@ -98,6 +95,10 @@ struct Context {
   uint32_t timestampValidBits = 0;
   VkPhysicalDeviceProperties props{};
   VkPhysicalDeviceMemoryProperties memProps{};
+  VkDeviceSize maxMemoryAllocationSize = 0;  // Vulkan 1.1 maintenance3
+  // Every buffer's and image's memory (vulkan_memory.h); created with the device, freed before it.
+  std::unique_ptr<MemoryBacking> memoryBacking;
+  std::unique_ptr<MemoryAllocator> memory;
   bool validation = false;
   // Pipeline stages barriers may name (geometry only with the geometryShader feature).
   VkPipelineStageFlags stageMask = ~0u;
@@ -116,14 +117,6 @@ struct Context {
   std::mutex messagesMutex;
   std::vector<std::string> messages;
 
-  // Images created since the last submission: their UNDEFINED -> GENERAL transition is recorded
-  // ahead of the next submission's commands.
-  std::mutex pendingMutex;
-  std::vector<VulkanTexture*> pendingInit;
-  std::vector<Retired> retired;
-  rhi::SubmitId nextSerial = 1;                  // the serial the next submission will get
-  std::atomic<rhi::SubmitId> completedSerial{0};
-
   Context() = default;
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
@@ -136,13 +129,6 @@ struct Context {
   }
   void beginLabel(VkCommandBuffer cmd, std::string_view label) const;
   void endLabel(VkCommandBuffer cmd) const;
-
-  // A memory type index with all `required` flags, preferring one that also has `preferred`;
-  // ~0u if none.
-  uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required,
-                          VkMemoryPropertyFlags preferred) const;
-
-  void destroyRetired(bool all);  // frees retired images whose serial completed (or all)
 };
 
 // Creates the instance (through the platform) and the device; fills info and the parts of caps
@@ -157,9 +143,8 @@ void fillFormatCaps(const Context& ctx, rhi::Capabilities& caps);
 struct VulkanBuffer final : rb::BufferObject {
   std::shared_ptr<Context> ctx;
   VkBuffer buffer = VK_NULL_HANDLE;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
+  Allocation memory;  // a range of a block, or a dedicated VkDeviceMemory
   VkDeviceSize size = 0;
-  VkDeviceSize allocationSize = 0;
   std::byte* mapped = nullptr;
   bool coherent = true;
   std::string name;
@@ -169,12 +154,11 @@ struct VulkanBuffer final : rb::BufferObject {
 struct VulkanTexture final : rb::TextureObject {
   std::shared_ptr<Context> ctx;
   VkImage image = VK_NULL_HANDLE;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
+  Allocation memory;
   rhi::TextureDesc desc;
   VkFormat format = VK_FORMAT_UNDEFINED;
   VkImageAspectFlags aspect = 0;
   uint32_t arrayLayers = 1;  // Vulkan array layers (6 for cubes, 1 for 3D)
-  rhi::SubmitId initSerial = 0;  // submission carrying the layout transition (0: not yet)
 
   struct View {
     VkImageViewType type;
@@ -240,7 +224,6 @@ std::unique_ptr<rb::PipelineObject> createComputePipeline(
 struct Frame {
   VkCommandPool pool = VK_NULL_HANDLE;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
-  VkCommandBuffer initCmd = VK_NULL_HANDLE;  // image layout transitions, allocated on demand
   VkFence fence = VK_NULL_HANDLE;
   std::vector<VkDescriptorPool> descriptorPools;
   size_t descriptorPool = 0;  // the pool allocations currently come from
@@ -276,6 +259,8 @@ class VulkanEncoder final : public rb::Encoder {
   std::vector<VkWriteDescriptorSet> writes_;
   std::vector<VkDescriptorBufferInfo> bufferInfos_;
   std::vector<VkDescriptorImageInfo> imageInfos_;
+  std::vector<VkBufferMemoryBarrier> bufferBarriers_;  // scratch of barrier()
+  std::vector<VkImageMemoryBarrier> imageBarriers_;
 };
 
 class VulkanDriver final : public rb::Driver {
@@ -308,6 +293,7 @@ class VulkanDriver final : public rb::Driver {
   void wait(rhi::SubmitId serial) override;
   std::vector<uint64_t> timestamps(rhi::SubmitId serial) override;
   std::vector<std::string> takeMessages() override;
+  MemoryReport memoryReport() override;
 
   Context& context() { return *ctx_; }
   // An encoder that is dropped without submit returns its frame here.
