@@ -61,7 +61,9 @@ class Fog : public Technique {
   virtual rhi::Texture medium() const = 0;
   virtual rhi::Texture integral() const = 0;
   virtual const FogUniforms& uniforms() const = 0;  // of the last frame
-  // Frames blended into the history since the last camera cut (0: the frame read none).
+  // n of the last frame's history weight n / (n + 1): the frames its history averaged (all since
+  // the camera and the medium last moved, else at most fog.history_frames - 1; 0: it read none,
+  // after a cut or without temporal accumulation).
   virtual uint32_t historyFrames() const = 0;
 };
 
