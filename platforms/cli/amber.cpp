@@ -4,6 +4,7 @@
 // first command or feature squall or the device lacks) or error (a malformed script: file and
 // line), then "N passed, N failed, N skipped" per backend. Exit 1 when any file failed or erred.
 #include "commands.h"
+#include "frame_io.h"
 
 #include <squall/amber.h>
 #include <squall/backends.h>
@@ -47,18 +48,8 @@ int amber(const std::vector<std::string>& files, const std::string& backend, con
   const std::vector<std::string> backends = backend.empty() ? builtinBackends() : std::vector<std::string>{backend};
   bool anyFailed = false;
   for (const auto& name : backends) {
-    std::unique_ptr<rhi::Device> device;
-    try {
-      const auto choices = backendPlatforms(name);
-      const bool applies = !backend.empty() || std::find(choices.begin(), choices.end(), platform) != choices.end();
-      device = createDevice({.backend = name, .platform = applies ? platform : "", .validation = validation});
-    } catch (const std::exception& e) {
-      if (!backend.empty()) throw;
-      std::printf("%s: not available here: %s\n\n", name.c_str(), e.what());
-      continue;
-    }
-    std::printf("%s (%s, %s)%s\n", name.c_str(), device->info().deviceName.c_str(), device->info().api.c_str(),
-                device->info().validation ? ", validation on" : ", validation OFF");
+    const std::unique_ptr<rhi::Device> device = openListedBackend(name, backend, platform, validation);
+    if (!device) continue;
     int passed = 0, failed = 0, skipped = 0;
     for (size_t i = 0; i < files.size(); ++i) {
       std::string status, message = parsed[i].error;

@@ -3,6 +3,7 @@
 // largest difference of the case's outputs from vulkan's (conformance::compareBackends), "-" when
 // not compared.
 #include "commands.h"
+#include "frame_io.h"
 
 #include <squall/backends.h>
 #include <squall/conformance.h>
@@ -35,21 +36,10 @@ int conformance(const std::string& backend, const std::string& platform, const s
   const auto outputDir = conformance::defaultOutputDir();
   int failedTotal = 0, disagreeTotal = 0;
   for (const auto& name : backends) {
-    std::unique_ptr<rhi::Device> device;
-    try {
-      // --platform applies to the backends that have that choice (all of them with --backend).
-      const auto choices = backendPlatforms(name);
-      const bool applies = !backend.empty() || std::find(choices.begin(), choices.end(), platform) != choices.end();
-      device = createDevice({.backend = name, .platform = applies ? platform : "", .validation = validation});
-    } catch (const std::exception& e) {
-      if (!backend.empty()) throw;
-      std::printf("%s: not available here: %s\n\n", name.c_str(), e.what());
-      continue;
-    }
+    const std::unique_ptr<rhi::Device> device = openListedBackend(name, backend, platform, validation);
+    if (!device) continue;
     const bool isReference = agreement && name == kReference;
     const bool compare = agreement && !isReference && !referenceResults.empty();
-    std::printf("%s (%s, %s)%s\n", name.c_str(), device->info().deviceName.c_str(), device->info().api.c_str(),
-                device->info().validation ? ", validation on" : ", validation OFF");
     if (compare)
       std::printf("  %-32s %-8s %-22s %-34s %s\n", "case", "result", "max error", "vs vulkan", "note");
     else

@@ -49,6 +49,23 @@ std::unique_ptr<rhi::Device> makeDevice(const std::string& backend, const std::s
   return createDevice({.backend = backend, .platform = platform, .validation = validation});
 }
 
+std::unique_ptr<rhi::Device> openListedBackend(const std::string& name, const std::string& backendOption,
+                                               const std::string& platform, bool validation) {
+  std::unique_ptr<rhi::Device> device;
+  try {
+    const auto choices = backendPlatforms(name);
+    const bool applies = !backendOption.empty() || std::find(choices.begin(), choices.end(), platform) != choices.end();
+    device = createDevice({.backend = name, .platform = applies ? platform : "", .validation = validation});
+  } catch (const std::exception& e) {
+    if (!backendOption.empty()) throw;
+    std::printf("%s: not available here: %s\n\n", name.c_str(), e.what());
+    return nullptr;
+  }
+  std::printf("%s (%s, %s)%s\n", name.c_str(), device->info().deviceName.c_str(), device->info().api.c_str(),
+              device->info().validation ? ", validation on" : ", validation OFF");
+  return device;
+}
+
 void checkImagePath(const std::filesystem::path& path) {
   const std::string ext = path.extension().string();
   if (ext != ".png" && ext != ".exr")

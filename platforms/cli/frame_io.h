@@ -24,6 +24,13 @@ techniques::Scene makeScene(const std::string& path, double time, double rain = 
 
 std::unique_ptr<rhi::Device> makeDevice(const std::string& backend, const std::string& platform, bool validation);
 
+// For a command that runs on every backend (`conformance`, `amber`): the device of backend
+// `name`, with --platform applied where that backend has the choice (always when --backend was
+// given), and its header line printed. A backend that cannot start here is a note and null,
+// unless --backend named it (then the error is thrown).
+std::unique_ptr<rhi::Device> openListedBackend(const std::string& name, const std::string& backendOption,
+                                               const std::string& platform, bool validation);
+
 // Writes an RGBA8 sRGB image as .png or linear RGBA16F as .exr, through the conformance
 // library's writer (the tests' too): to a file beside the target, renamed over it once complete.
 void writeImage(const std::filesystem::path& path, const rhi::ImageData& image);
