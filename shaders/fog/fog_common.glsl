@@ -25,9 +25,8 @@ layout(set = 0, binding = 1, std140) uniform FogUniforms {
   vec4 prevForward;   // xyz the previous frame's view axis
 } fog;
 
-// View-axis depth of slice boundary s (continuous), and the slice coordinate of a depth.
+// View-axis depth of slice boundary s (continuous; the inverse is fog_lookup.glsl's, from fogParams).
 float sliceDepth(float s) { return fog.grid.w * pow(s / fog.grid.z, fog.slicing.x); }
-float depthSlice(float d) { return fog.grid.z * pow(clamp(d / fog.grid.w, 0.0, 1.0), fog.slicing.y); }
 
 // The unit ray through the centre of screen cell `cell` (row 0 at the top), from the camera.
 vec3 cellRay(vec2 cell) {
