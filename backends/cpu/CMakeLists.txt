@@ -4,9 +4,15 @@
 find_package(spirv_cross_glsl REQUIRED CONFIG)  # before cpp: its config names spirv-cross-glsl
 find_package(spirv_cross_cpp REQUIRED CONFIG)
 
-# Build-time translator: one SPIR-V module -> one C++ source (see cmake/SquallShaders.cmake).
+# The translator, as a library: one SPIR-V module -> one C++ source (translate/translate.h).
+add_library(squall_cpu_translator STATIC translate/translate.cpp)
+add_library(squall::cpu_translator ALIAS squall_cpu_translator)
+target_include_directories(squall_cpu_translator PUBLIC translate)
+target_link_libraries(squall_cpu_translator PRIVATE spirv-cross-cpp spirv-cross-glsl spirv-cross-core)
+
+# Build-time translator: a thin main over it (see cmake/SquallShaders.cmake).
 add_executable(squall_cpu_translate tools/translate.cpp)
-target_link_libraries(squall_cpu_translate PRIVATE spirv-cross-cpp spirv-cross-glsl spirv-cross-core)
+target_link_libraries(squall_cpu_translate PRIVATE squall_cpu_translator)
 
 # The runtime translated shaders call: resources, built-ins, textures, images, atomics,
 # barriers and lockstep fibers, and the registry that maps SPIR-V to native code.
