@@ -14,8 +14,12 @@
 find_package(GTest REQUIRED)
 add_executable(squall_amber_tests amber_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
 target_link_libraries(squall_amber_tests PRIVATE squall::amber squall_test_support GTest::gtest)
-# The layout tests read the runner's internal layout rules.
+# The layout tests read the runner's internal layout rules (and AmberCpu its scripts' shaders).
 target_include_directories(squall_amber_tests PRIVATE ${CMAKE_SOURCE_DIR}/platforms/amber/src)
+if(SQUALL_CPU)
+  target_link_libraries(squall_amber_tests PRIVATE squall::backend_cpu)  # precompileShaders
+  target_compile_definitions(squall_amber_tests PRIVATE SQUALL_HAVE_CPU=1)
+endif()
 
 set(dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(skip_regex "\\[  SKIPPED \\]")
@@ -26,22 +30,64 @@ list(SORT own_scripts)
 
 # Which skips a backend may report, and why (README.md, "squall amber", has the table):
 #   opengl33: GL 3.3 has no compute shaders and no storage buffers;
-#   cpu: runs only shaders translated at build time until issue #18 (SPIR-V arriving at run time).
+#   cpu: none (a script's SPIR-V is translated and compiled at run time; the gaps below).
 # vulkan and opengl must pass every script.
 set(allow_skip_opengl33 "Capabilities::(compute|storageBuffers)")
-set(allow_skip_cpu "issue #18")
+
+# cpu: the scripts' shaders are compiled at run time (SPIR-V with no build-time translation),
+# all at once by amber.cpu.precompile (one compiler run) into a cache folder in the build tree
+# that every cpu amber test then loads them from (its fixture: it runs first).
+set(amber_cpu_cache ${CMAKE_CURRENT_BINARY_DIR}/cpu-pipeline-cache)
+if("cpu" IN_LIST SQUALL_CONFORMANCE_BACKENDS)
+  add_test(NAME amber.cpu.precompile
+           COMMAND squall_amber_tests --gtest_filter=AmberCpu.* --precompile ${dir}/scripts --precompile ${dir}/own
+                   --pipeline-cache ${amber_cpu_cache})
+  set_tests_properties(amber.cpu.precompile PROPERTIES LABELS "amber;cpu" FIXTURES_SETUP amber_cpu_cache)
+endif()
+
+# cpu: the translator's known gaps (SPIRV-Cross's C++ output that does not compile, found by
+# these third-party scripts once their SPIR-V reached the translator at run time): each such
+# script is pinned to its compiler error ("name|regex"), so that a fix shows as a failing pin to
+# turn into a passing script. And one script not run on cpu: gfz-two-loops-matrix writes
+# matrix_u[4] of a vec4 (an out-of-range dynamic index: undefined in SPIR-V, but undefined
+# behaviour in the translated C++, glm's operator[], which ASan reports and Debug asserts on).
+set(cpu_translator_gaps
+  "amber-compute_mat2x2|shader 'compute_shader': the C[+][+] compiler .* error: no match for [^ ]*operator[*][^ ]* [(]operand types are [^ ]*squall::cpu::StridedMat<2, 2, 16>"
+  "gfz-struct-array-index|shader 'variant_fragment_shader': the C[+][+] compiler .* error: no match for [^ ]*operator=[^ ]* [(]operand types are [^ ]*std::array<"
+  "gfz-two-nested-for-loops-with-returns|shader 'variant_compute_shader': the C[+][+] compiler .* error: [^ ]*_29[^ ]* was not declared in this scope")
+set(cpu_not_run gfz-two-loops-matrix)
 
 foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
   set(allow "")
   if(DEFINED allow_skip_${backend})
     set(allow --allow-skip "${allow_skip_${backend}}")
   endif()
+  set(fixture "")
+  if(backend STREQUAL "cpu")
+    list(APPEND allow --pipeline-cache ${amber_cpu_cache})
+    set(fixture FIXTURES_REQUIRED amber_cpu_cache)
+  endif()
   foreach(s IN LISTS scripts)
     get_filename_component(stem ${s} NAME_WE)
+    if(backend STREQUAL "cpu" AND stem IN_LIST cpu_not_run)
+      continue()
+    endif()
+    set(expect "")
+    if(backend STREQUAL "cpu")
+      foreach(g IN LISTS cpu_translator_gaps)
+        string(FIND "${g}" "|" bar)
+        string(SUBSTRING "${g}" 0 ${bar} gap)
+        if(gap STREQUAL stem)
+          math(EXPR from "${bar} + 1")
+          string(SUBSTRING "${g}" ${from} -1 regex)
+          set(expect --expect-error "${regex}")
+        endif()
+      endforeach()
+    endif()
     add_test(NAME amber.${backend}.${stem}
-             COMMAND squall_amber_tests --gtest_filter=Amber.Script --script ${dir}/scripts/${s} --backend ${backend} ${allow})
+             COMMAND squall_amber_tests --gtest_filter=Amber.Script --script ${dir}/scripts/${s} --backend ${backend} ${allow} ${expect})
     set_tests_properties(amber.${backend}.${stem} PROPERTIES LABELS "amber;${backend}"
-                         SKIP_REGULAR_EXPRESSION "${skip_regex}")
+                         SKIP_REGULAR_EXPRESSION "${skip_regex}" ${fixture})
   endforeach()
   # squall's own scripts (own/) for what the twenty do not use: EQ_BUFFER, RMSE_BUFFER,
   # EQ_HISTOGRAM_EMD_BUFFER, SERIES_FROM, FILL, LT/GE, DERIVE_PIPELINE.
@@ -50,7 +96,7 @@ foreach(backend IN LISTS SQUALL_CONFORMANCE_BACKENDS)
     add_test(NAME amber.${backend}.own.${stem}
              COMMAND squall_amber_tests --gtest_filter=Amber.Script --script ${dir}/own/${s} --backend ${backend} ${allow})
     set_tests_properties(amber.${backend}.own.${stem} PROPERTIES LABELS "amber;${backend}"
-                         SKIP_REGULAR_EXPRESSION "${skip_regex}")
+                         SKIP_REGULAR_EXPRESSION "${skip_regex}" ${fixture})
   endforeach()
 endforeach()
 
@@ -104,7 +150,7 @@ set(malformed
   "undeclared_pipeline|undeclared_pipeline\\.amber:3: pipeline 'no_such_pipeline' is not declared"
   "binding_type_mismatch|binding_type_mismatch\\.amber:12: BIND: the shaders declare \\(set 0, binding 0\\) 'B' as storage"
   "nothing_bound|nothing_bound\\.amber:9: PIPELINE 'pipe': the shaders declare \\(set 1, binding 2\\) 'B', but nothing is bound there")
-# Those two need a backend that runs a script's shaders (not cpu until issue #18).
+# Those two need a backend that runs a script's shaders (the first of vulkan, opengl, opengl33 built in).
 set(run_malformed binding_type_mismatch nothing_bound)
 set(run_backend "")
 foreach(b IN ITEMS vulkan opengl opengl33)

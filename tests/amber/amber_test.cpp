@@ -10,12 +10,23 @@
 //   squall_amber_tests --script F [--backend B] --expect-error REGEX
 //       a malformed script: passes only when parsing (or running, with --backend) throws
 //       squall::Error whose text matches REGEX (the file and line), and nothing crashes.
+//   --pipeline-cache DIR: the cpu backend's folder of shaders compiled at run time
+//       (DeviceDesc::pipelineCache; CTest gives every amber test one folder in the build tree).
+//   squall_amber_tests --gtest_filter=AmberCpu.* --precompile DIR [--precompile DIR...]
+//       --pipeline-cache DIR: compiles every script's shaders in DIRs for the cpu backend with
+//       one run of the compiler into that cache (the fixture of the cpu amber tests: each of
+//       them then loads its shaders instead of compiling them).
 //
 // The layout tests (AmberLayout.*) check the std140/std430 offsets against the GLSL spec's rules.
 #include <squall/amber.h>
 #include <squall/test/device.h>
 
 #include "layout.h"
+#include "script.h"
+
+#ifdef SQUALL_HAVE_CPU
+#include <squall/backends/cpu_jit.h>
+#endif
 
 #include <gtest/gtest.h>
 
@@ -29,13 +40,15 @@
 #include <regex>
 #pragma GCC diagnostic pop
 #include <string>
+#include <vector>
 
 namespace {
 
 namespace amber = squall::amber;
 
 struct Args {
-  std::string script, backend, allowSkip, expectFailure, expectError, corpus;
+  std::string script, backend, allowSkip, expectFailure, expectError, corpus, pipelineCache;
+  std::vector<std::string> precompile;
   bool expectErrorGiven = false, expectFailureGiven = false;
 } args;
 
@@ -49,7 +62,7 @@ TEST(Amber, Script) {
     try {
       auto script = amber::parseFile(args.script);
       if (!args.backend.empty()) {
-        auto device = squall::test::validatedDevice(args.backend);
+        auto device = squall::test::validatedDevice({.backend = args.backend, .pipelineCache = args.pipelineCache});
         const amber::Result r = amber::run(*script, *device);
         FAIL() << "expected an error matching '" << args.expectError << "', the script ran: " << amber::toString(r.status)
                << " " << r.message;
@@ -63,7 +76,7 @@ TEST(Amber, Script) {
   }
   ASSERT_FALSE(args.backend.empty()) << "--backend is needed to run a script";
   auto script = amber::parseFile(args.script);
-  auto device = squall::test::validatedDevice(args.backend);
+  auto device = squall::test::validatedDevice({.backend = args.backend, .pipelineCache = args.pipelineCache});
   const amber::Result r = amber::run(*script, *device);
   RecordProperty("amberStatus", amber::toString(r.status));
   if (args.expectFailureGiven) {
@@ -79,6 +92,28 @@ TEST(Amber, Script) {
       FAIL() << "skipped, which this backend must not be for this script: " << r.message;
     case amber::Status::Failed: FAIL() << r.message;
   }
+}
+
+// The cpu backend's shaders of every script, compiled at once into the amber tests' cache.
+TEST(AmberCpu, PrecompileTheScriptsShaders) {
+  if (args.precompile.empty()) GTEST_SKIP() << "no --precompile given";
+#ifdef SQUALL_HAVE_CPU
+  ASSERT_FALSE(args.pipelineCache.empty()) << "--pipeline-cache is needed";
+  std::vector<squall::backends::cpu::ShaderSource> shaders;
+  for (const auto& dir : args.precompile)
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      if (entry.path().extension() != ".amber") continue;
+      const auto script = amber::parseFile(entry.path().string());
+      for (const auto& d : script->shaders) shaders.push_back({d.name, d.spirv});
+    }
+  const auto before = squall::backends::cpu::jitStats();
+  const size_t compiled = squall::backends::cpu::precompileShaders(shaders, args.pipelineCache);
+  std::cout << shaders.size() << " shaders, " << compiled << " compiled (the rest cached already or built in), "
+            << squall::backends::cpu::jitStats().compiles - before.compiles << " compiler runs\n";
+  EXPECT_LE(squall::backends::cpu::jitStats().compiles - before.compiles, 1u);
+#else
+  GTEST_SKIP() << "the cpu backend is not built";
+#endif
 }
 
 // Every script of the corpus cut short after each of its lines, and after a byte in the middle
@@ -174,6 +209,8 @@ int main(int argc, char** argv) {
     else if (k == "--expect-failure") args.expectFailure = v, args.expectFailureGiven = true;
     else if (k == "--expect-error") args.expectError = v, args.expectErrorGiven = true;
     else if (k == "--corpus") args.corpus = v;
+    else if (k == "--pipeline-cache") args.pipelineCache = v;
+    else if (k == "--precompile") args.precompile.push_back(v);
     else {
       std::cerr << "squall_amber_tests: unknown argument " << k << "\n";
       return 2;

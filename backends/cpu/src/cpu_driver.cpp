@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "cpu_internal.h"
+#include "jit/jit.h"
 
 namespace squall::backends::cpu {
 
@@ -188,11 +189,12 @@ rhi::Capabilities capabilities() {
 
 class CpuDriver final : public be::Driver {
  public:
-  explicit CpuDriver(const rhi::DeviceDesc& desc) : device_(threadCount()), caps_(capabilities()) {
+  explicit CpuDriver(const rhi::DeviceDesc& desc)
+      : device_(threadCount()), caps_(capabilities()), pipelineCache_(desc.pipelineCache) {
     info_.backend = "cpu";
     info_.deviceName = "squall CPU emulation (" + std::to_string(device_.pool.threads()) + " threads)";
     info_.driver = "squall CPU runtime";
-    info_.api = "SPIR-V as C++ (SPIRV-Cross C++ backend, build time)";
+    info_.api = "SPIR-V as C++ (SPIRV-Cross C++ backend, build time or compiled at run time)";
     // The backend's own checks (out-of-bounds accesses, barriers not reached by every
     // invocation) are its validation layer: on with validation, reported as messages.
     info_.validation = desc.validation;
@@ -216,16 +218,8 @@ class CpuDriver final : public be::Driver {
   }
   std::unique_ptr<be::ShaderObject> createShader(std::span<const uint32_t> words,
                                                  const rhi::ShaderReflection& reflection) override {
-    const ShaderModule* m = squall::cpu::findModule(words.data(), words.size());
-    if (!m) {
-      char hash[24];
-      std::snprintf(hash, sizeof hash, "%016llx",
-                    static_cast<unsigned long long>(squall::cpu::moduleHash(words.data(), words.size())));
-      throw Error("cpu backend: shader '" + reflection.name + "' (SPIR-V hash " + hash + ", " +
-                  std::to_string(words.size()) +
-                  " words) has no native code: the CPU backend runs only shaders translated at build time "
-                  "(squall_add_shader_library with SQUALL_CPU on)");
-    }
+    // A build-time translation, else translated, compiled and loaded now (src/jit, cached on disk).
+    const ShaderModule* m = jit::obtain(words, reflection.name, pipelineCache_);
     auto s = std::make_unique<CpuShader>();
     s->reflection = reflection;
     s->named = *m;
@@ -293,6 +287,7 @@ class CpuDriver final : public be::Driver {
   rhi::Capabilities caps_;
   be::InFlight<CpuEncoder> inFlight_;
   be::KeptTimings<std::vector<uint64_t>> timestamps_;
+  std::string pipelineCache_;  // DeviceDesc::pipelineCache (empty: the default folder)
 };
 
 }  // namespace

@@ -170,20 +170,7 @@ TEST(CpuBackend, OutOfBoundsStoresAreDiscardedAndReported) {
   EXPECT_NE(messages[0].find("global invocation (16, 0, 0)"), std::string::npos) << messages[0];
 }
 
-// SPIR-V with no translation compiled in: a clear error naming the shader.
-TEST(CpuBackend, AModuleWithoutNativeCodeIsAnErrorNamingIt) {
-  auto d = cpuDevice(1);
-  auto words = shaders::find(shaders::squall_conformance_shaders(), "storage_buffer.comp").spirv();
-  std::vector<uint32_t> changed(words.begin(), words.end());
-  changed[3] += 1;  // a larger id bound: still valid, but a module nobody translated
-  try {
-    d->createShader(changed, "hand-made.comp");
-    FAIL() << "createShader accepted a module with no native code";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("hand-made.comp"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("no native code"), std::string::npos) << e.what();
-  }
-}
+// SPIR-V with no translation compiled in is compiled at run time: jit_test.cpp.
 
 // The translator's output as the runtime relies on it (SPIRV-Cross's C++ backend is little
 // maintained upstream: these pin the facts of its output that matter).

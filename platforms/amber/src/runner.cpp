@@ -340,13 +340,9 @@ class Runner {
     try {
       h = dev_.createShader(d.spirv, d.name);
     } catch (const Error& e) {
-      // The CPU backend runs only shaders translated to C++ at build time until issue #18 lets
-      // it translate SPIR-V that arrives at run time; its error says so. That is a missing
-      // capability of the backend, reported as a skip naming it, not a failure of the script.
-      const std::string what = e.what();
-      if (what.find("has no native code") != std::string::npos)
-        skip(d.line, "SHADER '" + d.name + "': the cpu backend runs only shaders translated at build time (issue #18): " + what);
-      throw Error(located(d.line, what));
+      // (The CPU backend translates and compiles a script's SPIR-V when it is created: its
+      // errors, a construct outside its subset or the compiler's, name the shader.)
+      throw Error(located(d.line, e.what()));
     }
     return h;
   }

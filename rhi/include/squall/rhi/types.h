@@ -386,6 +386,9 @@ struct DeviceDesc {
                              // (opengl: "osmesa" or "egl"; empty: the backend's default)
   bool validation = false;   // API validation (Vulkan layer, GL debug context)
   bool debugNames = true;    // name API objects (VK_EXT_debug_utils, KHR_debug labels)
+  std::string pipelineCache; // cpu: the folder of shaders compiled at run time (SPIR-V with no
+                             // build-time translation); empty: $XDG_CACHE_HOME/squall/cpu, else
+                             // ~/.cache/squall/cpu. Not writable: kept in memory, with a note.
 };
 
 // Timestamps of one pass of a submission, in nanoseconds on the device's clock.

@@ -39,11 +39,14 @@ struct CheckMessagesThenDestroy {
 // that holds it); reset() it early to check them at a chosen point.
 using TestDevice = std::unique_ptr<rhi::Device, CheckMessagesThenDestroy>;
 
-inline TestDevice validatedDevice(const std::string& backend) {
-  TestDevice d(createDevice({.backend = backend, .validation = true}).release());
+inline TestDevice validatedDevice(rhi::DeviceDesc desc) {
+  desc.validation = true;
+  TestDevice d(createDevice(desc).release());
   if (validationRequired() && !d->info().validation)
-    ADD_FAILURE() << "SQUALL_REQUIRE_VALIDATION=1 but the validation layer is not active on " << backend;
+    ADD_FAILURE() << "SQUALL_REQUIRE_VALIDATION=1 but the validation layer is not active on " << desc.backend;
   return d;
 }
+
+inline TestDevice validatedDevice(const std::string& backend) { return validatedDevice(rhi::DeviceDesc{.backend = backend}); }
 
 }  // namespace squall::test
