@@ -126,6 +126,22 @@ struct StridedMat {
   }
 };
 
+// Products with a strided matrix are its value's: SPIRV-Cross emits `m * v` on the block member
+// itself (amber-compute_mat2x2: a std140 mat2 times a vec2). The third overload is the more
+// specialized one when both operands are strided (C++ partial ordering), so no call is ambiguous.
+template <int C, int R, size_t S, class T>
+auto operator*(const StridedMat<C, R, S>& m, const T& x) -> decltype(typename StridedMat<C, R, S>::Matrix(m) * x) {
+  return typename StridedMat<C, R, S>::Matrix(m) * x;
+}
+template <class T, int C, int R, size_t S>
+auto operator*(const T& x, const StridedMat<C, R, S>& m) -> decltype(x * typename StridedMat<C, R, S>::Matrix(m)) {
+  return x * typename StridedMat<C, R, S>::Matrix(m);
+}
+template <int C1, int R1, size_t S1, int C2, int R2, size_t S2>
+auto operator*(const StridedMat<C1, R1, S1>& a, const StridedMat<C2, R2, S2>& b) {
+  return typename StridedMat<C1, R1, S1>::Matrix(a) * typename StridedMat<C2, R2, S2>::Matrix(b);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Textures as the runtime sees them: tightly packed texels, mip by mip, each mip layer by layer
 // (3D: slice by slice).
