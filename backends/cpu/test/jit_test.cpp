@@ -139,7 +139,11 @@ constexpr float kScale = 0.37f;
 // values below 7 + salt, far less than 1e-5).
 void runAndCompare(Device& d, const std::vector<uint32_t>& words, const std::string& name, int salt) {
   Shader s = d.createShader(words, name);
-  Buffer out = d.createBuffer({.size = kCount * 4 + 32, .usage = kBufferStorage, .name = "jit-out"});
+  // Filled with a sentinel first (a new buffer's contents are undefined, as on Vulkan; Debug
+  // builds poison them): what lies past pc.count must keep it.
+  constexpr float kSentinel = -7.0f;
+  const std::vector<float> initial(kCount + 8, kSentinel);
+  Buffer out = d.createBuffer({.size = kCount * 4 + 32, .usage = kBufferStorage, .name = "jit-out"}, bytesOf(initial));
   Pipeline p = d.createPipeline(ComputePipelineDesc{.compute = s, .name = "jit"});
   CommandList cmd = d.commands("jit");
   cmd.setPipeline(p);
@@ -159,7 +163,7 @@ void runAndCompare(Device& d, const std::vector<uint32_t>& words, const std::str
     const double expected = std::sin(double(fi * kScale)) + std::sqrt(double(fi)) + salt;
     EXPECT_NEAR(got[i], expected, 1.0 / 2048 + 1e-5) << name << " values[" << i << "]";
   }
-  for (uint32_t i = kCount; i < kCount + 8; ++i) EXPECT_EQ(got[i], 0.0f) << "values[" << i << "] past pc.count";
+  for (uint32_t i = kCount; i < kCount + 8; ++i) EXPECT_EQ(got[i], kSentinel) << "values[" << i << "] past pc.count";
 }
 
 TEST(CpuJit, RunTimeSpirvIsCompiledCachedAndMatchesTheMaths) {
