@@ -46,14 +46,14 @@ if("cpu" IN_LIST SQUALL_CONFORMANCE_BACKENDS)
 endif()
 
 # cpu: the translator's known gaps (SPIRV-Cross's C++ output that does not compile, found by
-# these third-party scripts once their SPIR-V reached the translator at run time; a third,
-# amber-compute_mat2x2's std140 mat2 * vec2, is fixed in the runtime's StridedMat): each such
+# these third-party scripts once their SPIR-V reached the translator at run time; two more,
+# amber-compute_mat2x2's std140 mat2 * vec2 and gfz-struct-array-index's constant array of
+# structs stored whole, are fixed, in the runtime's StridedMat and the translator): each such
 # script is pinned to its compiler error ("name|regex"), so that a fix shows as a failing pin to
 # turn into a passing script. And one script not run on cpu: gfz-two-loops-matrix writes
 # matrix_u[4] of a vec4 (an out-of-range dynamic index: undefined in SPIR-V, but undefined
 # behaviour in the translated C++, glm's operator[], which ASan reports and Debug asserts on).
 set(cpu_translator_gaps
-  "gfz-struct-array-index|shader 'variant_fragment_shader': the C[+][+] compiler .* error: no match for [^ ]*operator=[^ ]* [(]operand types are [^ ]*std::array<"
   "gfz-two-nested-for-loops-with-returns|shader 'variant_compute_shader': the C[+][+] compiler .* error: [^ ]*_29[^ ]* was not declared in this scope")
 set(cpu_not_run gfz-two-loops-matrix)
 

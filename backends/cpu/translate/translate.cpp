@@ -421,6 +421,21 @@ class SquallCpp : public CompilerCPP {
     return (constref ? "const " : "") + base + " &" + name;
   }
 
+  // A constant array stored whole: SPIRV-Cross writes `x = { a, b, c };`, which initializes a
+  // std::array only by brace elision, and brace elision does not apply when the elements are
+  // themselves braced (an array of structs: gfz-struct-array-index's `struct_array = { { 1, 1,
+  // 1 }, ... };` did not compile). One more pair of braces is the std::array's own aggregate
+  // (C++20 [dcl.init.aggr]); the rest as SPIRV-Cross stores.
+  void emit_store_statement(uint32_t lhs, uint32_t rhs) override {
+    const auto* c = maybe_get<SPIRConstant>(rhs);
+    if (c && !get<SPIRType>(c->constant_type).array.empty()) {
+      statement(to_dereferenced_expression(lhs), " = { ", to_expression(rhs), " };");
+      register_write(lhs);  // as the base does: expressions that read lhs are stale now
+      return;
+    }
+    CompilerCPP::emit_store_statement(lhs, rhs);
+  }
+
   std::string variable_decl(const SPIRType& type, const std::string& name, uint32_t) override {
     std::string base = type_to_glsl(type);
     for (uint32_t i = 0; i < type.array.size(); i++) {
