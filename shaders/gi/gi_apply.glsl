@@ -4,30 +4,23 @@
 // renormalized, missing ones skipped), the basis evaluated for the pixel's normal, faded out
 // with height above the probe layer. Output: the bounce irradiance / pi ("indirect_diffuse"),
 // which the lighting adds to the sky ambient. At half resolution pixel p reads G-buffer texel 2p,
-// as the lighting does. The includer defines GI_DIRECTIONS, declares the samplers and defines
-// vec4 giValues(int j, vec2 uv) (the j-th target of gi_denormalize at uv).
+// as the lighting does. The includer defines GI_DIRECTIONS (4 or 6); the textures are
+// gi_denormalize's targets, colour-major (gi_denormalize.glsl).
 #include "frame_common.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D gbufferNormal;
 layout(set = 1, binding = 1) uniform sampler2D gbufferDepth;
-layout(set = 1, binding = 2) uniform sampler2D giPresence;  // presence, presence x probe height
-#define GI_UNIFORMS_BINDING 3
+#define GI_UNIFORMS_BINDING 2
 #include "gi_uniforms.glsl"
+layout(set = 1, binding = 3) uniform sampler2D giValues0;  // R of directions 0-3
+layout(set = 1, binding = 4) uniform sampler2D giValues1;  // G
+layout(set = 1, binding = 5) uniform sampler2D giValues2;  // B
+layout(set = 1, binding = 6) uniform sampler2D giValues3;  // fc3: presence in z, w; cube: R, G of 4-5
+#if GI_DIRECTIONS == 6
+layout(set = 1, binding = 7) uniform sampler2D giValues4;  // cube: B of 4-5, presence in z, w
+#endif
 
 layout(location = 0) out vec4 outIndirect;
-
-vec4 giValues(int j, vec2 uv);
-
-// The weight of stored direction d for normal n (gi.h basisWeights): the clamped cosine for
-// Far Cry 3's vectors, n^2 on the faces n points to for the ambient cube.
-float basisWeight(int d, vec3 n) {
-  float c = dot(n, gi.basis[d].xyz);
-#if GI_DIRECTIONS == 6
-  return c > 0.0 ? c * c : 0.0;
-#else
-  return max(c, 0.0);
-#endif
-}
 
 void main() {
   ivec2 texel = ivec2(gl_FragCoord.xy) * int(gi.params.x);
@@ -39,19 +32,29 @@ void main() {
   // Probe (i, j) stands at the centre of cell (i, j): the texel centre (i + 0.5) / side.
   vec2 p = (world.xz - gi.window.xz) * gi.window.y / gi.window.w;
   if (p.x < 0.0 || p.y < 0.0 || p.x > 1.0 || p.y > 1.0) return;  // outside the resident window
-  vec4 presence = textureLod(giPresence, p, 0.0);
+#if GI_DIRECTIONS == 6
+  vec4 last = textureLod(giValues4, p, 0.0);
+#else
+  vec4 last = textureLod(giValues3, p, 0.0);
+#endif
+  vec2 presence = last.zw;  // filtered presence, presence x height
   if (presence.x < 1e-4) return;  // far from every probe: the sky ambient alone
   vec3 n = decodeNormal(texelFetch(gbufferNormal, texel, 0).xy);
-  float w[GI_DIRECTIONS];
-  for (int d = 0; d < GI_DIRECTIONS; ++d) w[d] = basisWeight(d, n);
-  vec3 e = vec3(0.0);
-  for (int j = 0; j < (3 * GI_DIRECTIONS + 3) / 4; ++j) {
-    vec4 v = giValues(j, p);
-    for (int k = 0; k < 4; ++k) {
-      int i = 4 * j + k;  // value i: direction i / 3, colour i % 3
-      if (i < 3 * GI_DIRECTIONS) e[i % 3] += w[i / 3] * v[k];
-    }
-  }
+  // The weight of stored direction d for normal n (gi.h basisWeights): the clamped cosine for
+  // Far Cry 3's vectors, n^2 on the faces n points to for the ambient cube (max(c, 0)^2).
+  vec4 c = max(vec4(dot(n, gi.basis[0].xyz), dot(n, gi.basis[1].xyz), dot(n, gi.basis[2].xyz), dot(n, gi.basis[3].xyz)), 0.0);
+#if GI_DIRECTIONS == 6
+  vec4 w = c * c;
+  vec2 c45 = max(vec2(dot(n, gi.basis[4].xyz), dot(n, gi.basis[5].xyz)), 0.0);
+  vec2 w45 = c45 * c45;
+  vec4 rg45 = textureLod(giValues3, p, 0.0);
+  vec3 e45 = vec3(dot(w45, rg45.xy), dot(w45, rg45.zw), dot(w45, last.xy));
+#else
+  vec4 w = c;
+  vec3 e45 = vec3(0.0);
+#endif
+  vec3 e = vec3(dot(w, textureLod(giValues0, p, 0.0)), dot(w, textureLod(giValues1, p, 0.0)),
+                dot(w, textureLod(giValues2, p, 0.0))) + e45;
   float fade = 1.0 - clamp((world.y - presence.y / presence.x) / gi.hours.w, 0.0, 1.0);
   outIndirect = vec4(e / presence.x * (fade / kPi), 1.0);
 }

@@ -4,9 +4,10 @@
 // by this hour's sun (the probes hold the bounce of a white sun of unit illuminance), and
 // premultiplied by the probe's presence, so that the full-screen pass's hardware bilinear
 // filtering, divided by the filtered presence, is the bilinear blend of the probes present
-// (missing ones skipped, the weights renormalized). The includer defines GI_DIRECTIONS (4 or 6)
-// and declares one output per 4 values (3 x GI_DIRECTIONS of them, r g b per direction) and a
-// last one: presence, presence x probe height.
+// (missing ones skipped, the weights renormalized). The outputs are colour-major, the talk's
+// three textures (R, G and B of the first four directions), so that gi_apply.glsl evaluates a
+// colour with one dot product; the includer (gi_denormalize_fc3.frag, _cube.frag) writes them
+// and the presence (1, probe height) or (0, 0) in the last target's z and w.
 #include "frame_common.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2DArray probeData;  // gi.cpp's layout, one layer per hour
@@ -14,46 +15,22 @@ layout(set = 1, binding = 1) uniform sampler2D probeHeight;     // world y; belo
 #define GI_UNIFORMS_BINDING 2
 #include "gi_uniforms.glsl"
 
-const int kValues = 3 * GI_DIRECTIONS;
-const int kTexels = (GI_DIRECTIONS + 3) / 4;  // T: texels per colour
+const int kTexels = (GI_DIRECTIONS + 3) / 4;  // T: texels per colour (B x T, G x T, R x T per probe)
 
-// value[3 d + c]: direction d, colour c (r g b), blended between the hours and de-normalized.
-void denormalized(ivec2 probe, out float value[kValues]) {
-  int x = probe.x * 3 * kTexels;
-  for (int t = 0; t < kTexels; ++t) {
-    vec4 b0 = texelFetch(probeData, ivec3(x + t, probe.y, int(gi.hours.x)), 0);
-    vec4 g0 = texelFetch(probeData, ivec3(x + kTexels + t, probe.y, int(gi.hours.x)), 0);
-    vec4 r0 = texelFetch(probeData, ivec3(x + 2 * kTexels + t, probe.y, int(gi.hours.x)), 0);
-    vec4 b1 = texelFetch(probeData, ivec3(x + t, probe.y, int(gi.hours.y)), 0);
-    vec4 g1 = texelFetch(probeData, ivec3(x + kTexels + t, probe.y, int(gi.hours.y)), 0);
-    vec4 r1 = texelFetch(probeData, ivec3(x + 2 * kTexels + t, probe.y, int(gi.hours.y)), 0);
-    vec4 r = mix(r0, r1, gi.hours.z) * frame.sunIlluminance.r;
-    vec4 g = mix(g0, g1, gi.hours.z) * frame.sunIlluminance.g;
-    vec4 b = mix(b0, b1, gi.hours.z) * frame.sunIlluminance.b;
-    for (int k = 0; k < 4; ++k) {
-      int d = 4 * t + k;
-      if (d < GI_DIRECTIONS) {
-        value[3 * d] = r[k];
-        value[3 * d + 1] = g[k];
-        value[3 * d + 2] = b[k];
-      }
-    }
-  }
+// presence: 1 for a probe, 0 where there is none; its height.
+float probePresence(ivec2 probe, out float height) {
+  height = texelFetch(probeHeight, probe, 0).r;
+  return height < -1e29 ? 0.0 : 1.0;
 }
 
-// The outputs of probe `probe`: outputs[j] = values 4j .. 4j + 3, premultiplied by presence;
-// presence = (1, height) or (0, 0).
-void denormalizeProbe(ivec2 probe, out vec4 outputs[(kValues + 3) / 4], out vec4 presence) {
-  float y = texelFetch(probeHeight, probe, 0).r;
-  float present = y < -1e29 ? 0.0 : 1.0;
-  float value[kValues];
-  for (int k = 0; k < kValues; ++k) value[k] = 0.0;
-  if (present > 0.0) denormalized(probe, value);
-  for (int j = 0; j < (kValues + 3) / 4; ++j) {
-    vec4 o = vec4(0.0);
-    for (int k = 0; k < 4; ++k)
-      if (4 * j + k < kValues) o[k] = value[4 * j + k] * present;
-    outputs[j] = o;
-  }
-  presence = vec4(present, present * y, 0.0, 0.0);
+// Texel t of each colour (directions 4t .. 4t + 3) of probe `probe`: the hours blended, times the
+// sun's illuminance, times presence.
+void denormalizedTexel(ivec2 probe, int t, float presence, out vec4 r, out vec4 g, out vec4 b) {
+  int x = probe.x * 3 * kTexels + t;
+  ivec3 h0 = ivec3(x, probe.y, int(gi.hours.x)), h1 = ivec3(x, probe.y, int(gi.hours.y));
+  ivec3 green = ivec3(kTexels, 0, 0), red = ivec3(2 * kTexels, 0, 0);
+  vec3 sun = frame.sunIlluminance.rgb * presence;
+  b = mix(texelFetch(probeData, h0, 0), texelFetch(probeData, h1, 0), gi.hours.z) * sun.b;
+  g = mix(texelFetch(probeData, h0 + green, 0), texelFetch(probeData, h1 + green, 0), gi.hours.z) * sun.g;
+  r = mix(texelFetch(probeData, h0 + red, 0), texelFetch(probeData, h1 + red, 0), gi.hours.z) * sun.r;
 }

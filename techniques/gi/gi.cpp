@@ -40,8 +40,9 @@ class Gi final : public Technique {
     denormalizeShader_ = loadShader(device, shaders::squall_pass_shaders(),
                                     cube ? "gi/gi_denormalize_cube.frag" : "gi/gi_denormalize_fc3.frag");
     texelsPerColour_ = (file_.directions() + 3) / 4;
-    // The de-normalized window: 3 x directions values, 4 per texture, and the presence.
-    const uint32_t targets = (3 * file_.directions() + 3) / 4 + 1;
+    // The de-normalized window (gi_denormalize.glsl): fc3's R, G, B and presence in 4 textures,
+    // the cube's 18 values and presence in 5.
+    const uint32_t targets = cube ? 5 : 4;
     rhi::GraphicsPipelineDesc mrt{.vertex = ctx.fullscreen, .fragment = denormalizeShader_, .name = "gi_denormalize"};
     for (uint32_t t = 0; t < targets; ++t) {
       mrt.colorTargets.push_back({.format = rhi::Format::RGBA16F});
@@ -49,7 +50,7 @@ class Gi final : public Technique {
                                                        .width = kWindowProbes,
                                                        .height = kWindowProbes,
                                                        .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
-                                                       .name = t + 1 == targets ? "gi.presence" : "gi.values"})});
+                                                       .name = "gi.window"})});
     }
     denormalize_ = {device, device.createPipeline(mrt)};
     linearClamp_ = {device, device.createSampler({.minFilter = rhi::Filter::Linear,
@@ -129,9 +130,8 @@ class Gi final : public Technique {
         p.cmd.setUniforms("GiUniforms", uniforms_);
         p.cmd.bindTexture("gbufferNormal", p.texture(normal), ctx_.pointClamp);
         p.cmd.bindTexture("gbufferDepth", p.texture(depth), ctx_.pointClamp);
-        for (size_t t = 0; t + 1 < window_.size(); ++t)
+        for (size_t t = 0; t < window_.size(); ++t)
           p.cmd.bindTexture("giValues" + std::to_string(t), window_[t], linearClamp_);
-        p.cmd.bindTexture("giPresence", window_.back(), linearClamp_);
         p.cmd.draw(3);
         p.cmd.endRenderPass();
       };
@@ -193,7 +193,7 @@ class Gi final : public Technique {
   uint32_t texelsPerColour_ = 1;
   rhi::Owned<rhi::Shader> shader_, denormalizeShader_;
   rhi::Owned<rhi::Pipeline> pipeline_, denormalize_;
-  std::vector<rhi::Owned<rhi::Texture>> window_;  // gi_denormalize's targets: values..., presence
+  std::vector<rhi::Owned<rhi::Texture>> window_;  // gi_denormalize's targets (gi_denormalize.glsl)
   rhi::Owned<rhi::Sampler> linearClamp_;
   rhi::Owned<rhi::Texture> data_, heights_;
   GiUniforms uniforms_{};

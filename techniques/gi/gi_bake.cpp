@@ -31,6 +31,7 @@ namespace {
 constexpr uint32_t kSlots = kSectorProbes * kSectorProbes;
 constexpr uint32_t kValues = 19;  // gi_bake.comp: 6 directions x rgb, back-face solid angle
 constexpr float kNear = 0.05f;
+constexpr float kBakeChunk = 16.0f;  // metres: chunkForBake (8, 16, 32, 64 m: 102, 148, 136, 134 probes/s)
 
 struct BakeUniforms {
   glm::mat4 sunViewProj;
@@ -61,6 +62,73 @@ glm::mat4 faceProjection(float farPlane) {
   glm::mat4 proj = glm::perspectiveRH_ZO(glm::radians(90.0f), 1.0f, kNear, farPlane);
   proj[1][1] = -proj[1][1];
   return proj;
+}
+
+// The talk's "special, simpler path for scene traversal", taken to the geometry: a cube face
+// 30 m deep sees a few hundred square metres of a town whose meshes (one per material, the whole
+// town each) would otherwise be transformed and clipped six times per probe. So for the bake
+// every instance larger than a chunk is cut into world-space meshes of chunkSize x chunkSize
+// columns (a triangle goes to the column of its centroid; the chunk's bounds are its triangles'
+// own), each drawn only where a probe's reach and a face's frustum meet it. The triangles, their
+// vertices (transformed once on the host, normals by the inverse transpose as mesh.vert does) and
+// materials are the scene's; small instances (palms) are kept as they are.
+Scene chunkForBake(const Scene& scene, float chunkSize) {
+  Scene out;
+  out.materials = scene.materials;
+  out.textures = scene.textures;
+  out.boundsMin = scene.boundsMin, out.boundsMax = scene.boundsMax;
+  for (const Instance& inst : scene.instances) {
+    const Mesh& mesh = scene.meshes[inst.mesh];
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (int c = 0; c < 8; ++c) {
+      const glm::vec3 corner((c & 1) ? mesh.boundsMax.x : mesh.boundsMin.x, (c & 2) ? mesh.boundsMax.y : mesh.boundsMin.y,
+                             (c & 4) ? mesh.boundsMax.z : mesh.boundsMin.z);
+      const glm::vec3 w(inst.transform * glm::vec4(corner, 1));
+      lo = glm::min(lo, w), hi = glm::max(hi, w);
+    }
+    if (mesh.indices.empty() || std::max(hi.x - lo.x, hi.z - lo.z) <= chunkSize) {
+      out.instances.push_back({uint32_t(out.meshes.size()), inst.transform});
+      out.meshes.push_back(mesh);
+      continue;
+    }
+    const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(inst.transform)));
+    std::vector<Vertex> world(mesh.vertices.size());
+    for (size_t v = 0; v < world.size(); ++v) {
+      world[v] = mesh.vertices[v];
+      world[v].position = glm::vec3(inst.transform * glm::vec4(mesh.vertices[v].position, 1));
+      world[v].normal = normalMatrix * mesh.vertices[v].normal;
+    }
+    std::map<std::pair<int64_t, int64_t>, std::vector<uint32_t>> columns;  // column -> its triangles' first index
+    for (uint32_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+      const glm::vec3 centroid = (world[mesh.indices[t]].position + world[mesh.indices[t + 1]].position +
+                                  world[mesh.indices[t + 2]].position) / 3.0f;
+      columns[{int64_t(std::floor(centroid.x / chunkSize)), int64_t(std::floor(centroid.z / chunkSize))}].push_back(t);
+    }
+    std::vector<uint32_t> slot(world.size(), UINT32_MAX);  // source vertex -> the chunk's, reset per chunk
+    for (const auto& [column, triangles] : columns) {
+      Mesh chunk;
+      chunk.name = mesh.name + " (bake chunk)";
+      chunk.material = mesh.material;
+      chunk.boundsMin = glm::vec3(std::numeric_limits<float>::max());
+      chunk.boundsMax = glm::vec3(-std::numeric_limits<float>::max());
+      for (uint32_t t : triangles)
+        for (uint32_t k = 0; k < 3; ++k) {
+          const uint32_t v = mesh.indices[t + k];
+          if (slot[v] == UINT32_MAX) {
+            slot[v] = uint32_t(chunk.vertices.size());
+            chunk.vertices.push_back(world[v]);
+            chunk.boundsMin = glm::min(chunk.boundsMin, world[v].position);
+            chunk.boundsMax = glm::max(chunk.boundsMax, world[v].position);
+          }
+          chunk.indices.push_back(slot[v]);
+        }
+      for (uint32_t t : triangles)
+        for (uint32_t k = 0; k < 3; ++k) slot[mesh.indices[t + k]] = UINT32_MAX;
+      out.instances.push_back({uint32_t(out.meshes.size()), glm::mat4(1)});
+      out.meshes.push_back(std::move(chunk));
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -112,7 +180,7 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
     return out;
   }
 
-  const SceneOnDevice gpu = uploadScene(device, scene);
+  const SceneOnDevice gpu = uploadScene(device, chunkForBake(scene, kBakeChunk));
   const auto lib = shaders::squall_pass_shaders();
   const rhi::Owned<rhi::Shader> meshVert = loadShader(device, lib, "gbuffer/mesh.vert");
   const rhi::Owned<rhi::Shader> probeFrag = loadShader(device, lib, "gi/gi_probe_gbuffer.frag");
