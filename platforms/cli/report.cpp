@@ -6,11 +6,13 @@
 #include <squall/backends.h>
 #include <squall/conformance.h>
 #include <squall/techniques/frame.h>
+#include <squall/techniques/sky.h>
 #include <squall/techniques/technique.h>
 #include <squall/techniques/tiers.h>
 #include <squall/truth_ao.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -87,18 +89,32 @@ std::vector<double> referenceValues(const std::string& name, const techniques::S
                                    float(tier.getFloat("ao", "radius")), kReferenceRays);
   if (name == "ray-traced sky visibility")
     return truth::ambientReference(tracer, scene.camera, size, truth::AoReference::SkyVisibility, 0, kReferenceRays);
+  if (name == "ray-traced sun bounce") {
+    // The GI's indirect_diffuse R: the one-bounce irradiance of a white unit sun, de-normalized by
+    // the frame's sun (the same sunSky the Renderer makes) and over pi.
+    const techniques::SunSky sky = techniques::sunSky(scene.timeOfDay, scene.latitudeDegrees, scene.dayOfYear,
+                                                      techniques::effectiveCloudCover(scene.weather.cloudCover, scene.weather.rain));
+    const std::vector<glm::vec3> e = truth::bounceReference(tracer, scene.camera, size, sky.sunDirection, kReferenceRays);
+    std::vector<double> out(e.size());
+    for (size_t i = 0; i < e.size(); ++i) out[i] = double(e[i].r) * sky.sunIlluminance.r / 3.14159265358979;
+    return out;
+  }
   throw Error("squall report: a sweep names the reference \"" + name +
-              "\", which the report does not know (it has \"ray-traced obscurance\" and \"ray-traced sky visibility\")");
+              "\", which the report does not know (it has \"ray-traced obscurance\", \"ray-traced sky visibility\" and "
+              "\"ray-traced sun bounce\")");
 }
 
-// Mean and 99th percentile of |value - reference| over the pixels; beyond threshold: more than 0.05.
-json referenceError(const std::vector<double>& a, const std::vector<double>& ref) {
+// Mean and 99th percentile of |value - reference| over the pixels, in units of the reference's
+// mean when relative; beyond threshold: more than 0.05.
+json referenceError(const std::vector<double>& a, const std::vector<double>& ref, bool relative) {
   const size_t n = ref.size();
   std::vector<double> e(n);
   size_t beyond = 0;
-  double mean = 0;
+  double mean = 0, unit = 0;
+  for (double r : ref) unit += r / double(n);
+  if (!relative || !(unit > 0)) unit = 1;
   for (size_t i = 0; i < n; ++i) {
-    e[i] = std::abs(a[i] - ref[i]);
+    e[i] = std::abs(a[i] - ref[i]) / unit;
     beyond += e[i] > 0.05;
     mean += e[i];
   }
@@ -201,6 +217,13 @@ Measured measure(Context& ctx, const techniques::Sweep& sweep, const techniques:
   techniques::Scene scene = makeScene(ctx.args.scene, -1, sweep.rain);
   if (sweep.fog) scene.weather.fog = *sweep.fog;
   if (sweep.wetness) scene.weather.wetness = *sweep.wetness;
+  if (sweep.bakeProbes) {
+    std::string file = sweep.name + "-" + p.label + "-" + backend + ".sqgi";
+    for (char& ch : file)
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '-') ch = '_';
+    scene.probeFile = ctx.out / file;
+    m.point["bake_ms"] = bakeAroundCamera(*device, scene, tier, scene.probeFile);
+  }
   const bool timestamps = device->caps().timestamps;
   techniques::Renderer r(*device, scene, tier, ctx.size, {.keepRadiance = true});
   r.render(1.0f / 60, timestamps);  // warm-up: pipelines compiled, targets allocated
@@ -237,7 +260,18 @@ Measured measure(Context& ctx, const techniques::Sweep& sweep, const techniques:
     const conformance::Image image = conformance::decodeImage(device->readTexture(kept));
     for (size_t i = 0; i < size_t(image.width) * image.height; ++i) m.product.push_back(image.values[i * image.channels]);
     m.reference = referenceValues(sweep.reference, scene, tier, ctx.size);
-    m.point["error"] = referenceError(m.product, m.reference);
+    if (image.width != ctx.size.width || image.height != ctx.size.height) {
+      // A half-resolution product: its pixel p read the G-buffer at 2p; the reference there.
+      if (image.width != (ctx.size.width + 1) / 2 || image.height != (ctx.size.height + 1) / 2)
+        throw Error("the product \"" + sweep.product + "\" is " + std::to_string(image.width) + "x" +
+                    std::to_string(image.height) + ", neither the frame's size nor half of it");
+      std::vector<double> at(m.product.size());
+      for (size_t i = 0; i < at.size(); ++i)
+        at[i] = m.reference[(i / image.width) * 2 * ctx.size.width + (i % image.width) * 2];
+      m.reference = std::move(at);
+    }
+    m.point["error"] = referenceError(m.product, m.reference, sweep.relativeError);
+    if (sweep.relativeError) m.point["error_unit"] = "|value - reference| / the reference's mean over the pixels";
   }
   bool failed = false;
   if (const std::string bad = badRadiance(m.radiance); !bad.empty()) {

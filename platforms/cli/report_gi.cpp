@@ -76,12 +76,33 @@ ProbeSweepTruth probeTruth(const techniques::Scene& scene, gi::Basis basis) {
   return t;
 }
 
-json probePoint(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
-                const ProbeSweepTruth& t) {
+namespace {
+gi::BakeSettings bakeSettings(const techniques::ResolvedTier& tier) {
   gi::BakeSettings settings;
   settings.faceSize = uint32_t(tier.getInt("gi", "face_size"));
   settings.basis = tier.getEnum("gi", "basis") == "ambient_cube" ? gi::Basis::AmbientCube : gi::Basis::FarCry3;
   settings.storage = tier.getEnum("gi", "storage") == "rgba16f" ? gi::Storage::Rgba16F : gi::Storage::Rgba8;
+  return settings;
+}
+}  // namespace
+
+double bakeAroundCamera(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
+                        const std::filesystem::path& file) {
+  gi::ProbeLayout l = gi::placeProbes(scene, {});
+  const glm::vec3 c = scene.camera.position;
+  const int sx = int(std::floor((c.x - l.origin.x) / gi::kSectorSize)), sz = int(std::floor((c.z - l.origin.z) / gi::kSectorSize));
+  for (size_t k = 0; k < l.probeY.size(); ++k) {
+    const int i = int(k % l.cellsX()) / int(gi::kSectorProbes), j = int(k / l.cellsX()) / int(gi::kSectorProbes);
+    if (std::abs(i - sx) > 2 || std::abs(j - sz) > 2) l.probeY[k] = std::numeric_limits<float>::quiet_NaN();
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  gi::writeProbeFile(file, gi::bakeProbes(device, scene, l, bakeSettings(tier)));
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+json probePoint(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
+                const ProbeSweepTruth& t) {
+  const gi::BakeSettings settings = bakeSettings(tier);
   const auto t0 = std::chrono::steady_clock::now();
   const gi::ProbeFile f = gi::bakeProbes(device, scene, t.layout, settings);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

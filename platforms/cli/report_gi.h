@@ -6,6 +6,7 @@
 #include <squall/techniques/gi.h>
 #include <squall/techniques/tiers.h>
 
+#include <filesystem>
 #include <vector>
 
 namespace squall::cli {
@@ -23,5 +24,10 @@ ProbeSweepTruth probeTruth(const techniques::Scene& scene, techniques::gi::Basis
 // A point: the bake at the tier, its time and its error against the reference.
 nlohmann::json probePoint(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
                 const ProbeSweepTruth& truth);
+
+// The probes of the 5 x 5 sectors around the camera (the runtime's resident window) baked at the
+// tier's basis, storage and face size, written to `file`; its bake time in milliseconds.
+double bakeAroundCamera(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
+                        const std::filesystem::path& file);
 
 }  // namespace squall::cli

@@ -113,16 +113,22 @@ class Gi final : public Technique {
         p.cmd.endRenderPass();
       };
     });
-    GraphTexture out;
+    // The result is the module's own (kept after the frame: keptProduct, what `squall report`
+    // compares with the ray-traced bounce), made again when the frame's size changes.
+    const uint32_t width = half_ ? (ctx_.size.width + 1) / 2 : ctx_.size.width;
+    const uint32_t height = half_ ? (ctx_.size.height + 1) / 2 : ctx_.size.height;
+    if (!result_ || ctx_.device.desc(result_).width != width || ctx_.device.desc(result_).height != height)
+      result_ = {ctx_.device, ctx_.device.createTexture({.format = rhi::Format::RGBA16F,
+                                                         .width = width,
+                                                         .height = height,
+                                                         .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
+                                                         .name = "indirect_diffuse"})};
+    const GraphTexture out = graph.importTexture("indirect_diffuse", result_, ctx_.device.desc(result_));
     graph.addPass("gi", [&](PassBuilder& b) {
       b.read(normal);
       b.read(depth);
       for (GraphTexture t : window) b.read(t);
-      out = b.create({.format = rhi::Format::RGBA16F,
-                      .width = half_ ? (ctx_.size.width + 1) / 2 : ctx_.size.width,
-                      .height = half_ ? (ctx_.size.height + 1) / 2 : ctx_.size.height,
-                      .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
-                      .name = "indirect_diffuse"});
+      b.write(out);
       return [this, normal, depth, out](PassContext& p) {
         p.cmd.beginRenderPass({.name = "gi", .colors = {{.texture = p.texture(out), .load = rhi::LoadOp::DontCare}}});
         p.cmd.setPipeline(pipeline_);
@@ -140,10 +146,15 @@ class Gi final : public Technique {
   }
 
   std::vector<PlannedPass> passes() const override { return {{Phase::Screen, "gi_denormalize"}, {Phase::Screen, "gi"}}; }
-  // The resident window's probe data (8 hours) and heights, and its de-normalized textures.
+  // The resident window's probe data (8 hours) and heights, its de-normalized textures, and the
+  // result (indirect_diffuse, RGBA16F).
   uint64_t bytes() const override {
     const uint64_t texel = file_.storage == Storage::Rgba8 ? 4 : 8;
-    return uint64_t(kWindowProbes) * kWindowProbes * (kHours * 3 * texelsPerColour_ * texel + 4 + window_.size() * 8);
+    const uint64_t result = result_ ? uint64_t(ctx_.device.desc(result_).width) * ctx_.device.desc(result_).height * 8 : 0;
+    return uint64_t(kWindowProbes) * kWindowProbes * (kHours * 3 * texelsPerColour_ * texel + 4 + window_.size() * 8) + result;
+  }
+  rhi::Texture keptProduct(std::string_view name) const override {
+    return name == product::kIndirectDiffuse ? result_.get() : rhi::Texture{};
   }
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
     return {{"probes", file_.layout.placed - file_.layout.inside}, {"resident_probes", resident_}};
@@ -195,7 +206,7 @@ class Gi final : public Technique {
   rhi::Owned<rhi::Pipeline> pipeline_, denormalize_;
   std::vector<rhi::Owned<rhi::Texture>> window_;  // gi_denormalize's targets (gi_denormalize.glsl)
   rhi::Owned<rhi::Sampler> linearClamp_;
-  rhi::Owned<rhi::Texture> data_, heights_;
+  rhi::Owned<rhi::Texture> data_, heights_, result_;
   GiUniforms uniforms_{};
   bool uploaded_ = false;
   int cornerX_ = 0, cornerZ_ = 0;
@@ -238,7 +249,30 @@ std::vector<Sweep> sweeps() {
            .points = {{.label = "rgba8", .sets = {"gi.storage=rgba8"}}, {.label = "rgba16f", .sets = {"gi.storage=rgba16f"}}},
            .truth = {.label = "embree"},
            .truthNote = truth,
-           .compare = SweepCompare::ProbeIrradiance}};
+           .compare = SweepCompare::ProbeIrradiance},
+          // The whole technique per pixel: placement, bake, storage, basis, the bilinear blend and
+          // the height fade against the bounce traced at each pixel's own surface.
+          {.name = "gi.basis",
+           .description = "per pixel, the indirect diffuse of the view against the bounce traced at each pixel: "
+                          "Far Cry 3's four vectors against the ambient cube (probes baked by the report)",
+           .baseTier = "current-gen",
+           .points = {{.label = "fc3, rgba8, half (as shipped)", .sets = {}},
+                      {.label = "fc3, rgba16f, full", .sets = {"gi.storage=rgba16f", "gi.resolution=full"}},
+                      {.label = "ambient_cube, rgba16f, full",
+                       .sets = {"gi.basis=ambient_cube", "gi.storage=rgba16f", "gi.resolution=full"}}},
+           .truth = {.label = "ambient_cube, rgba16f, full, 32x32 faces",
+                     .sets = {"gi.basis=ambient_cube", "gi.storage=rgba16f", "gi.resolution=full", "gi.face_size=32"}},
+           .truthNote = "Embree (platforms/truth, bounceReference): the sun's single bounce traced at each pixel's own "
+                        "surface about its normal, the whole scene unclipped, 256 cosine-weighted rays per pixel, "
+                        "de-normalized by the frame's sun; the truth row is the costliest configuration, measured "
+                        "against it like the points",
+           .compare = SweepCompare::Reference,
+           .passes = {"gi_denormalize", "gi"},
+           .backends = {"vulkan", "opengl"},  // the bake needs compute; on cpu it takes minutes per point
+           .product = std::string(product::kIndirectDiffuse),
+           .reference = "ray-traced sun bounce",
+           .relativeError = true,
+           .bakeProbes = true}};
 }
 
 std::unique_ptr<Technique> create(FrameContext& ctx, const Scene& scene, std::vector<std::string>& notes) {

@@ -19,3 +19,16 @@ add_test(NAME gi.sharded_bake_matches_one_process
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sharded_bake.sh $<TARGET_FILE:squall> ${CMAKE_CURRENT_SOURCE_DIR}/data/court.toml
                  ${CMAKE_CURRENT_BINARY_DIR}/sharded_bake)
 set_tests_properties(gi.sharded_bake_matches_one_process PROPERTIES LABELS "gi;vulkan" TIMEOUT 300)
+# The per-pixel sweep of `squall report` (gi.basis: the report bakes each point's probes, renders,
+# and compares indirect_diffuse with the Embree bounce at each pixel) on the court, then the
+# JSON's structure (tests/cli/check_report.cmake).
+if(SQUALL_VULKAN)
+  add_test(NAME gi.report_basis_sweep
+           COMMAND $<TARGET_FILE:squall> report --backend vulkan --sweep gi.basis --scene ${CMAKE_CURRENT_SOURCE_DIR}/data/court.toml
+                   --size 48x27 --frames 1 --out ${CMAKE_CURRENT_BINARY_DIR}/basis_report)
+  add_test(NAME gi.report_basis_sweep_is_complete
+           COMMAND ${CMAKE_COMMAND} -DREPORT=${CMAKE_CURRENT_BINARY_DIR}/basis_report/report.json
+                   -P ${CMAKE_SOURCE_DIR}/tests/cli/check_report.cmake)
+  set_tests_properties(gi.report_basis_sweep PROPERTIES FIXTURES_SETUP gi_basis_report LABELS "gi;vulkan;report" TIMEOUT 300)
+  set_tests_properties(gi.report_basis_sweep_is_complete PROPERTIES FIXTURES_REQUIRED gi_basis_report LABELS "gi;vulkan;report")
+endif()

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <squall/rhi/types.h>
 #include <squall/truth.h>
+#include <squall/truth_ao.h>
 
 #include <atomic>
 #include <cmath>
@@ -121,6 +122,37 @@ TEST(Tracer, FloorBesideAnInfiniteWallSeesHalfTheSky) {
     // Binomial: sigma = sqrt(0.25 / n) = 0.0025; 4 sigma.
     EXPECT_NEAR(open / double(n), 0.5, 0.01) << "d = " << d;
   }
+}
+
+// The sun's bounce seen through a view (bounceReference): a camera under a 1 m panel facing down,
+// 10 m above a floor of albedo 0.5 (material 1's red channel: 0.25) as large as the sun's
+// shadow allows to ignore: the panel sees the floor fill its hemisphere, E = rho (n . l) (the
+// floor's radiance rho / pi (n . l) times pi), less the panel's own shadow on the floor, which it
+// sees under a cosine-weighted fraction of about A / (pi H^2) = 0.3%. Pixels beyond the panel see
+// sky: 0. A normal left on the panel's back side would see nothing (0), a sun from below too.
+TEST(Tracer, BounceReferenceUnderAPanelAboveALitFloorIsRhoCosine) {
+  const float h = 10;
+  Scene s = sceneOf({quad({-500, 0, 500}, {500, 0, 500}, {500, 0, -500}, {-500, 0, -500}, 1),
+                     quad({-0.5f, h, -0.5f}, {0.5f, h, -0.5f}, {0.5f, h, 0.5f}, {-0.5f, h, 0.5f})});
+  const SceneTracer tracer(s);
+  const glm::vec3 sun = glm::normalize(glm::vec3(0.3f, 0.9f, 0.1f));
+  techniques::Camera cam;
+  cam.position = {0, 5, 0};
+  cam.target = {0, 10, 0};
+  cam.fovYDegrees = 5;  // every pixel on the panel (half width atan(0.5 / 5) = 5.7 degrees)
+  cam.nearPlane = 0.1f;
+  double noise = 0;
+  const std::vector<glm::vec3> e = bounceReference(tracer, cam, {8, 8}, sun, 4096, &noise);
+  const float want = 0.25f * sun.y;
+  EXPECT_LT(noise, 0.01 * want);
+  for (size_t i = 0; i < e.size(); ++i) {
+    EXPECT_NEAR(e[i].r, want, 0.008 * want + 4 * noise) << "pixel " << i;
+    EXPECT_NEAR(e[i].g / e[i].r, 2.0f, 1e-4f) << "pixel " << i;  // material 1: 0.25, 0.5, 0.75
+  }
+  cam.fovYDegrees = 60;  // the corners see past the panel, into the sky
+  const std::vector<glm::vec3> wide = bounceReference(tracer, cam, {8, 8}, sun, 64);
+  EXPECT_EQ(wide[0], glm::vec3(0));
+  EXPECT_GT(wide[3 * 8 + 3].r, 0.9f * want);
 }
 
 TEST(Sampling, HemisphereMomentsMatchTheirClosedForms) {

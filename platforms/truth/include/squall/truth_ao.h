@@ -1,5 +1,6 @@
-// Ray-traced references for the ambient occlusion modules (techniques/ao, techniques/world_ao),
-// per pixel of a view, over the scene's triangles (SceneTracer), independent of the screen.
+// Ray-traced references per pixel of a view, over the scene's triangles (SceneTracer),
+// independent of the screen: for the ambient occlusion modules (techniques/ao,
+// techniques/world_ao) and for the GI's indirect diffuse (techniques/gi).
 //
 // Ambient obscurance with SAO's falloff: at the point p seen through the pixel, with normal n,
 //   A = 1 - (1 / pi) integral over the hemisphere of rho(t(w)) cos(theta) dw,
@@ -27,8 +28,25 @@ enum class AoReference { Obscurance, SkyVisibility };
 double obscuranceAt(const SceneTracer& tracer, glm::vec3 p, glm::vec3 n, float radius, uint32_t rays, uint64_t seed);
 double skyVisibilityAt(const SceneTracer& tracer, glm::vec3 p, glm::vec3 n, uint32_t rays, uint64_t seed);
 
+// What pixel `pixel` (row-major, row 0 at the top) of `size` through `camera` sees: the point 1 mm
+// off its surface on the side the camera sees, and the shading normal on that side; empty when
+// the ray meets nothing.
+struct SurfacePoint {
+  glm::vec3 origin, normal;
+};
+std::optional<SurfacePoint> pixelSurface(const SceneTracer& tracer, const techniques::Camera& camera,
+                                         techniques::RenderSize size, size_t pixel);
+
 // Row-major, row 0 at the top, one value per pixel of `size` through `camera`.
 std::vector<double> ambientReference(const SceneTracer& tracer, const techniques::Camera& camera,
                                      techniques::RenderSize size, AoReference what, float radius, uint32_t rays);
+
+// The sun's single bounce at each pixel's surface (sunBounce about the pixel's normal, nothing
+// clipped: the whole scene's one bounce of a white sun of unit illuminance), irradiance rgb; 0
+// where the pixel sees only sky. `rays` cosine-weighted rays per pixel, seeded by its index;
+// meanStandardError (when given): the estimates' mean standard error over pixels and channels.
+std::vector<glm::vec3> bounceReference(const SceneTracer& tracer, const techniques::Camera& camera,
+                                       techniques::RenderSize size, glm::vec3 sunDirection, uint32_t rays,
+                                       double* meanStandardError = nullptr);
 
 }  // namespace squall::truth

@@ -27,6 +27,7 @@ enum class SweepCompare {
   // Technique::keptProduct) against per-pixel values computed by the report's reference of the
   // name Sweep::reference, from the scene, the camera, the size and the point's tier (e.g. the
   // ray-traced obscurance at the tier's ao.radius): mean and 99th percentile of |value - reference|.
+  // A product at half the size is compared at the pixels it reads (2p, as half-resolution passes).
   Reference,
   // Not a frame: the GI probes of the camera's sector baked at each point's tier, their stored
   // irradiance against the Embree reference of the sun's bounce at the same probes (the report's
@@ -49,6 +50,12 @@ struct Sweep {
   std::string product;      // SweepCompare::Reference: the product compared
   std::string reference;    // SweepCompare::Reference: the name of the report's reference function
   std::optional<float> wetness;   // the scene's surface wetness for this sweep; empty: the scene's own
+  // SweepCompare::Reference: errors in units of the reference's mean over the pixels (beyond the
+  // threshold: 5% of it) rather than absolute (beyond: 0.05).
+  bool relativeError = false;
+  // Each point's frame gets the GI probes of the 5 x 5 sectors around the camera, baked by the
+  // report at the point's tier (gi.basis, gi.storage, gi.face_size) beside report.json.
+  bool bakeProbes = false;
 };
 
 }  // namespace squall::techniques
