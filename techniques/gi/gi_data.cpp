@@ -57,6 +57,21 @@ std::vector<float> basisWeights(Basis basis, glm::vec3 n) {
   return w;
 }
 
+std::array<float, 9> shL2Basis(glm::vec3 w) {
+  return {0.282095f,          0.488603f * w.y,         0.488603f * w.z,
+          0.488603f * w.x,    1.092548f * w.x * w.y,   1.092548f * w.y * w.z,
+          0.315392f * (3 * w.z * w.z - 1), 1.092548f * w.x * w.z, 0.546274f * (w.x * w.x - w.y * w.y)};
+}
+
+float shL2Irradiance(const std::array<float, 9>& c, glm::vec3 n) {
+  constexpr float kPi = 3.14159265358979f;
+  constexpr float a[9] = {kPi, 2 * kPi / 3, 2 * kPi / 3, 2 * kPi / 3, kPi / 4, kPi / 4, kPi / 4, kPi / 4, kPi / 4};
+  const std::array<float, 9> y = shL2Basis(n);
+  float e = 0;
+  for (int k = 0; k < 9; ++k) e += a[k] * c[k] * y[k];
+  return e;
+}
+
 const char* toString(Basis basis) { return basis == Basis::AmbientCube ? "ambient_cube" : "fc3"; }
 const char* toString(Storage storage) { return storage == Storage::Rgba16F ? "rgba16f" : "rgba8"; }
 

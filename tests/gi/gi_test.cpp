@@ -168,6 +168,36 @@ TEST(GiHost, ConstantEnvironmentEnergyThroughEachBasis) {
 // A 64 x 64 m field at y = 0 with: a water pool, a 60-degree ramp, a slab 1 m above the ground
 // (no headroom under it; walkable on top but 1 m up: not reachable in 0.6 m steps), and the
 // camera on the field.
+// Directions spread evenly over the sphere (the Fibonacci lattice, Gonzalez 2010): a quadrature
+// of weight 4 pi / count per direction.
+std::vector<glm::vec3> fibonacciSphere(uint32_t count) {
+  std::vector<glm::vec3> w(count);
+  const double golden = 3.14159265358979 * (3 - std::sqrt(5.0));
+  for (uint32_t i = 0; i < count; ++i) {
+    const double z = 1 - (2 * i + 1.0) / count, r = std::sqrt(1 - z * z), phi = golden * i;
+    w[i] = glm::vec3(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z));
+  }
+  return w;
+}
+
+// SH L2 (shL2Basis, shL2Irradiance) rebuilds the irradiance of a radiance linear in the direction,
+// L(w) = a + b . w, exactly: E(n) = pi a + (2 pi / 3) b . n (the clamped cosine's integral against
+// 1 and against w). Projected by quadrature over 20,000 directions.
+TEST(GiHost, ShL2RebuildsTheIrradianceOfALinearRadianceExactly) {
+  const std::vector<glm::vec3> dirs = fibonacciSphere(20000);
+  const float a = 0.7f;
+  const glm::vec3 b(0.2f, -0.3f, 0.25f);
+  std::array<float, 9> c{};
+  for (const glm::vec3& w : dirs) {
+    const auto y = shL2Basis(w);
+    for (int k = 0; k < 9; ++k) c[k] += (a + glm::dot(b, w)) * y[k] * float(4 * 3.14159265358979 / dirs.size());
+  }
+  for (const glm::vec3& n : fibonacciSphere(50)) {
+    const float want = 3.14159265f * a + 2 * 3.14159265f / 3 * glm::dot(b, n);
+    EXPECT_NEAR(shL2Irradiance(c, n), want, 1e-3f * want) << "normal " << n.x << " " << n.y << " " << n.z;
+  }
+}
+
 TEST(GiHost, PlacementFollowsSlopeHeadroomWaterAndReach) {
   Material water = grey(0.1f);
   water.water = true;
@@ -616,6 +646,75 @@ TEST_P(GiTest, StreetBakeMatchesTheEmbreeReference) {
   std::printf("street bake against Embree: mean relative error %.4f, worst %.4f (the reference's own noise %.4f)\n",
               sumRel / count, worst, noise / count);
   EXPECT_LT(sumRel / count, 0.035);
+}
+
+// The talk's better-basis question (slide 32), measured on the street's radiance (Embree, the
+// bake's model, 9:00, 12:00, 15:00, every 13th probe): the irradiance each basis rebuilds for 64
+// normals against the cosine integral of the same 4,096 radiance samples (so that what is
+// measured is the basis alone, not the samples' noise), in units of the mean irradiance. The bound
+// asserted is Ramamoorthi and Hanrahan's for SH L2 (average error under 3% for any lighting); the
+// others are printed for the README.
+TEST(GiHost, BasisRepresentationErrorOnTheStreet) {
+  const Scene s = street();
+  const ProbeLayout layout = streetProbes();
+  const truth::SceneTracer tracer(s);
+  const std::vector<glm::vec3> samples = fibonacciSphere(4096), normals = fibonacciSphere(64);
+  const float dw = float(4 * 3.14159265358979 / samples.size());
+  struct Sums {
+    double all = 0, horizontal = 0;
+    size_t n = 0, nh = 0;
+  };
+  Sums fc3, cube, sh;
+  double meanE = 0;
+  size_t count = 0;
+  for (uint32_t h : {3u, 4u, 5u}) {
+    const SunSky sun = sunSky(h * kHourStep, s.latitudeDegrees, s.dayOfYear);
+    for (uint32_t cell = 0; cell < layout.probeY.size(); cell += 13) {
+      if (std::isnan(layout.probeY[cell])) continue;
+      const glm::vec3 p((cell % kSectorProbes + 0.5f) * kCellSize, layout.probeY[cell], (cell / kSectorProbes + 0.5f) * kCellSize);
+      std::vector<float> L(samples.size());  // the channels' sum
+      truth::parallelFor(samples.size(), [&](size_t i) {
+        const glm::vec3 r = truth::sunBounceRadiance(tracer, p, samples[i], sun.sunDirection, 30);
+        L[i] = r.x + r.y + r.z;
+      });
+      auto irradiance = [&](glm::vec3 n) {
+        double e = 0;
+        for (size_t i = 0; i < samples.size(); ++i) e += L[i] * std::max(glm::dot(samples[i], n), 0.0f) * dw;
+        return e;
+      };
+      std::array<float, 9> c{};
+      for (size_t i = 0; i < samples.size(); ++i) {
+        const auto y = shL2Basis(samples[i]);
+        for (int k = 0; k < 9; ++k) c[k] += L[i] * y[k] * dw;
+      }
+      std::vector<double> stored[2];
+      for (int b = 0; b < 2; ++b)
+        for (const glm::vec3& d : basisDirections(b ? Basis::AmbientCube : Basis::FarCry3)) stored[b].push_back(irradiance(d));
+      for (const glm::vec3& n : normals) {
+        const double want = irradiance(n);
+        double got[3] = {0, 0, shL2Irradiance(c, n)};
+        for (int b = 0; b < 2; ++b) {
+          const std::vector<float> w = basisWeights(b ? Basis::AmbientCube : Basis::FarCry3, n);
+          for (size_t k = 0; k < w.size(); ++k) got[b] += w[k] * stored[b][k];
+        }
+        Sums* sums[3] = {&fc3, &cube, &sh};
+        const bool side = std::abs(n.y) < 0.5f;
+        for (int b = 0; b < 3; ++b) {
+          sums[b]->all += std::abs(got[b] - want), ++sums[b]->n;
+          if (side) sums[b]->horizontal += std::abs(got[b] - want), ++sums[b]->nh;
+        }
+        meanE += want, ++count;
+      }
+    }
+  }
+  meanE /= double(count);
+  auto rel = [&](double sum, size_t n) { return sum / double(n) / meanE; };
+  std::printf("basis representation error on the street (mean |E_basis - E| / mean E; normals within 30 degrees of "
+              "horizontal): fc3 %.4f (%.4f), ambient cube %.4f (%.4f), SH L2 %.4f (%.4f)\n",
+              rel(fc3.all, fc3.n), rel(fc3.horizontal, fc3.nh), rel(cube.all, cube.n), rel(cube.horizontal, cube.nh),
+              rel(sh.all, sh.n), rel(sh.horizontal, sh.nh));
+  EXPECT_LT(rel(sh.all, sh.n), 0.03);
+  EXPECT_GT(meanE, 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, GiTest, ::testing::ValuesIn(builtinBackends()),

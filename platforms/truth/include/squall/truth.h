@@ -70,6 +70,11 @@ class SceneTracer {
 // faces and for nothing within the cube-map far plane (a hit counts when t max(|w.x|, |w.y|,
 // |w.z|) <= farPlane, the bake's cube camera's clip). Estimated with `samples` cosine-weighted
 // directions about each b: E = pi / N sum L, with its standard error (the estimator's own noise).
+// The radiance toward `position` along -w of the first surface the ray from position along unit
+// direction w meets, in the model above (0 for a back face, for nothing within the far plane, or
+// with the sun down): what sunBounce integrates.
+glm::vec3 sunBounceRadiance(const SceneTracer& tracer, glm::vec3 position, glm::vec3 w, glm::vec3 sunDirection,
+                            float farPlane);
 struct BounceEstimate {
   std::vector<glm::vec3> irradiance, standardError;  // per direction, rgb
 };

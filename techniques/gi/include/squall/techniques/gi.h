@@ -45,6 +45,15 @@ std::span<const glm::vec3> basisDirections(Basis basis);
 std::vector<float> basisWeights(Basis basis, glm::vec3 n);
 const char* toString(Basis basis);
 
+// Spherical harmonics to order 2 (9 coefficients per colour), the talk's other candidate for a
+// better basis (slide 32), measured against the ambient cube (tests/gi, README): the real SH
+// basis Y_lm (Sloan, "Stupid Spherical Harmonics Tricks", 2008, appendix A2), and the irradiance
+// E(n) = sum_l A_l sum_m L_lm Y_lm(n) with the clamped cosine's A_0 = pi, A_1 = 2 pi / 3,
+// A_2 = pi / 4 (Ramamoorthi and Hanrahan, "An Efficient Representation for Irradiance
+// Environment Maps", SIGGRAPH 2001, equations 8-12).
+std::array<float, 9> shL2Basis(glm::vec3 w);
+float shL2Irradiance(const std::array<float, 9>& radianceCoefficients, glm::vec3 n);
+
 enum class Storage : uint32_t {
   Rgba8 = 0,    // 8-bit normalized irradiance in [0, 1] (current-gen, as shipped)
   Rgba16F = 1,  // half floats (next-gen: no 8-bit quantization)
