@@ -127,7 +127,7 @@ gi::ProbeFile bakeFile(const BakeArgs& a, const techniques::Scene& scene) {
   const auto device = makeDevice(a.backend, a.platform, a.validation);
   const techniques::ResolvedTier tier = techniques::resolveTier(techniques::frameSchema(), a.tier, a.sets, device->caps());
   settings.faceSize = a.faceSize ? a.faceSize : uint32_t(tier.getInt("gi", "face_size"));
-  settings.basis = tier.getEnum("gi", "basis") == "ambient_cube" ? gi::Basis::AmbientCube : gi::Basis::FarCry3;
+  settings.basis = gi::basisNamed(tier.getEnum("gi", "basis"));
   settings.storage = tier.getEnum("gi", "storage") == "rgba16f" ? gi::Storage::Rgba16F : gi::Storage::Rgba8;
 
   const auto t0 = std::chrono::steady_clock::now();

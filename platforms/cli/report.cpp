@@ -454,8 +454,7 @@ void probeSweep(Context& ctx, const techniques::Sweep& s, const std::string& bac
     try {
       const techniques::ResolvedTier tier = techniques::resolveTier(techniques::frameSchema(), s.baseTier, p->sets, device->caps());
       if (!truth) {
-        const auto basis = tier.getEnum("gi", "basis") == "ambient_cube" ? techniques::gi::Basis::AmbientCube
-                                                                          : techniques::gi::Basis::FarCry3;
+        const auto basis = techniques::gi::basisNamed(tier.getEnum("gi", "basis"));
         truth = probeTruth(scene, basis);
       }
       if (isTruth) {

@@ -80,7 +80,7 @@ namespace {
 gi::BakeSettings bakeSettings(const techniques::ResolvedTier& tier) {
   gi::BakeSettings settings;
   settings.faceSize = uint32_t(tier.getInt("gi", "face_size"));
-  settings.basis = tier.getEnum("gi", "basis") == "ambient_cube" ? gi::Basis::AmbientCube : gi::Basis::FarCry3;
+  settings.basis = gi::basisNamed(tier.getEnum("gi", "basis"));
   settings.storage = tier.getEnum("gi", "storage") == "rgba16f" ? gi::Storage::Rgba16F : gi::Storage::Rgba8;
   return settings;
 }

@@ -13,7 +13,7 @@ layout(local_size_x = 64) in;
 layout(set = 0, binding = 0, std140) uniform BakeUniforms {
   mat4 sunViewProj;   // the sector's shadow map
   vec4 sunDirection;  // xyz toward the sun; w: 1 when the sun is up
-  vec4 params;        // x face size R, y directions (4 or 6), z normal offset (m)
+  vec4 params;        // x face size R, y values per colour (4, 6 or 9), z normal offset (m)
   vec4 depth;         // x near, y far (the cube faces' perspective)
 } bake;
 layout(set = 0, binding = 1) uniform sampler2D probeAlbedo;  // rgb linear albedo, a front face
@@ -23,12 +23,14 @@ layout(set = 0, binding = 4) uniform sampler2DShadow sunShadow;
 layout(set = 0, binding = 5, std430) readonly buffer Probes { vec4 probes[]; };  // xyz, w: 1 valid
 layout(set = 0, binding = 6, std430) buffer Results { float results[]; };
 // Per texel of the six faces (the same for every probe, made once on the host): the direction
-// w and its solid angle, max(w . b_k, 0) dOmega for each stored direction, and the ray length
-// per unit of view depth (1 / (w . face axis)).
+// w and its solid angle, the weight of each stored value times dOmega (max(w . b_k, 0) for a
+// direction b_k; Y_k(w) for SH L2's coefficient k: the projection), and the ray length per unit
+// of view depth (1 / (w . face axis)).
 struct Texel {
   vec4 direction;  // xyz w, w: dOmega
-  vec4 weights0;   // directions 0-3
-  vec4 weights1;   // xy: directions 4-5, z: 1 / (w . axis)
+  vec4 weights0;   // values 0-3
+  vec4 weights1;   // values 4-7
+  vec4 weights2;   // x: value 8, w: 1 / (w . axis)
 };
 layout(set = 0, binding = 7, std430) readonly buffer Texels { Texel texels[]; };
 
@@ -37,7 +39,8 @@ layout(push_constant) uniform BakeConstants {
 } pc;
 
 const float kPi = 3.14159265358979;
-const int kValues = 19;  // 6 directions x rgb, and the back-face solid angle
+const int kValues = 28;  // 9 values x rgb, and the back-face solid angle
+const int kBack = kValues - 1;
 
 shared float partial[64 * kValues];
 
@@ -60,7 +63,7 @@ void main() {
       Texel t = texels[i];
       vec4 a = texelFetch(probeAlbedo, texel, 0);
       if (a.a < 0.5) {
-        acc[18] += t.direction.w;
+        acc[kBack] += t.direction.w;
         continue;
       }
       if (!sunUp) continue;
@@ -69,19 +72,19 @@ void main() {
       if (nl <= 0.0) continue;
       // Depth to distance: view depth n f / (f - z (f - n)) (perspectiveRH_ZO), along the ray.
       float viewDepth = n * f / (f - z * (f - n));
-      vec3 world = p.xyz + t.direction.xyz * (viewDepth * t.weights1.z);
+      vec3 world = p.xyz + t.direction.xyz * (viewDepth * t.weights2.w);
       vec4 s = bake.sunViewProj * vec4(world + nrm * bake.params.z, 1.0);
       float visibility = texture(sunShadow, vec3(s.xy * 0.5 + 0.5, s.z));
       vec3 L = a.rgb / kPi * nl * visibility;
       for (int k = 0; k < dirs; ++k) {
-        float c = k < 4 ? t.weights0[k] : t.weights1[k - 4];
+        float c = k < 4 ? t.weights0[k] : k < 8 ? t.weights1[k - 4] : t.weights2.x;
         acc[3 * k] += L.r * c;
         acc[3 * k + 1] += L.g * c;
         acc[3 * k + 2] += L.b * c;
       }
     }
   }
-  if (!countBack) acc[18] = 0.0;
+  if (!countBack) acc[kBack] = 0.0;
   for (int k = 0; k < kValues; ++k) partial[lane * uint(kValues) + uint(k)] = acc[k];
   barrier();
   if (lane < uint(kValues)) {
@@ -89,7 +92,7 @@ void main() {
     for (uint j = 0u; j < 64u; ++j) sum += partial[j * uint(kValues) + lane];
     uint at = pc.slot.y + (probe * 8u + pc.slot.x) * uint(kValues) + lane;
     // The back-face solid angle is counted once per probe (in its first dispatch), at hour 0's slot.
-    if (lane == 18u) at = pc.slot.y + probe * 8u * uint(kValues) + 18u;
-    if (lane < 18u || countBack) results[at] = sum;
+    if (lane == uint(kBack)) at = pc.slot.y + probe * 8u * uint(kValues) + uint(kBack);
+    if (lane < uint(kBack) || countBack) results[at] = sum;
   }
 }

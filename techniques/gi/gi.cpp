@@ -34,15 +34,18 @@ class Gi final : public Technique {
   Gi(FrameContext& ctx, ProbeFile file, bool half, float fadeHeight)
       : ctx_(ctx), file_(std::move(file)), half_(half), fadeHeight_(fadeHeight) {
     rhi::Device& device = ctx.device;
-    const bool cube = file_.basis == Basis::AmbientCube;
-    shader_ = loadShader(device, shaders::squall_pass_shaders(), cube ? "gi/gi_apply_cube.frag" : "gi/gi_apply_fc3.frag");
+    const bool cube = file_.basis == Basis::AmbientCube, sh = file_.basis == Basis::ShL2;
+    shader_ = loadShader(device, shaders::squall_pass_shaders(),
+                         sh ? "gi/gi_apply_sh.frag" : cube ? "gi/gi_apply_cube.frag" : "gi/gi_apply_fc3.frag");
     pipeline_ = createScreenPipeline(ctx, shader_, rhi::Format::RGBA16F, "gi");
     denormalizeShader_ = loadShader(device, shaders::squall_pass_shaders(),
-                                    cube ? "gi/gi_denormalize_cube.frag" : "gi/gi_denormalize_fc3.frag");
+                                    sh     ? "gi/gi_denormalize_sh.frag"
+                                    : cube ? "gi/gi_denormalize_cube.frag"
+                                           : "gi/gi_denormalize_fc3.frag");
     texelsPerColour_ = (file_.directions() + 3) / 4;
     // The de-normalized window (gi_denormalize.glsl): fc3's R, G, B and presence in 4 textures,
-    // the cube's 18 values and presence in 5.
-    const uint32_t targets = cube ? 5 : 4;
+    // the cube's 18 values and presence in 5, SH L2's 27 coefficients and presence in 8.
+    const uint32_t targets = sh ? 8 : cube ? 5 : 4;
     rhi::GraphicsPipelineDesc mrt{.vertex = ctx.fullscreen, .fragment = denormalizeShader_, .name = "gi_denormalize"};
     for (uint32_t t = 0; t < targets; ++t) {
       mrt.colorTargets.push_back({.format = rhi::Format::RGBA16F});
@@ -219,8 +222,9 @@ void declareKeys(TierSchema& s) {
   s.addEnum("gi", "resolution", {{.name = "half"}, {.name = "full"}},
             "resolution of the GI pass; half reads G-buffer texel 2p, as half-resolution lighting does");
   s.addFloat("gi", "fade_height", 0.5, 100, "metres above the probe layer over which the bounce fades out");
-  s.addEnum("gi", "basis", {{.name = "fc3"}, {.name = "ambient_cube"}},
-            "directions the probes store (squall bake bakes the tier's): Far Cry 3's four vectors, or the six of the ambient cube");
+  s.addEnum("gi", "basis", {{.name = "fc3"}, {.name = "ambient_cube"}, {.name = "sh_l2"}},
+            "what the probes store (squall bake bakes the tier's): Far Cry 3's four vectors, the six of the ambient "
+            "cube, or SH L2's nine coefficients (needs gi.storage = rgba16f and 8 colour targets)");
   s.addEnum("gi", "storage", {{.name = "rgba8"}, {.name = "rgba16f"}},
             "probe texels (squall bake): 8-bit normalized irradiance, or half floats");
   s.addInt("gi", "face_size", 4, 128, "cube-map face resolution of the bake (squall bake), texels");
@@ -254,14 +258,16 @@ std::vector<Sweep> sweeps() {
           // the height fade against the bounce traced at each pixel's own surface.
           {.name = "gi.basis",
            .description = "per pixel, the indirect diffuse of the view against the bounce traced at each pixel: "
-                          "Far Cry 3's four vectors against the ambient cube (probes baked by the report)",
+                          "Far Cry 3's four vectors, the ambient cube and SH L2 (probes baked by the report)",
            .baseTier = "current-gen",
            .points = {{.label = "fc3, rgba8, half (as shipped)", .sets = {}},
                       {.label = "fc3, rgba16f, full", .sets = {"gi.storage=rgba16f", "gi.resolution=full"}},
                       {.label = "ambient_cube, rgba16f, full",
-                       .sets = {"gi.basis=ambient_cube", "gi.storage=rgba16f", "gi.resolution=full"}}},
-           .truth = {.label = "ambient_cube, rgba16f, full, 32x32 faces",
-                     .sets = {"gi.basis=ambient_cube", "gi.storage=rgba16f", "gi.resolution=full", "gi.face_size=32"}},
+                       .sets = {"gi.basis=ambient_cube", "gi.storage=rgba16f", "gi.resolution=full"}},
+                      {.label = "sh_l2, rgba16f, full (next-gen)",
+                       .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full"}}},
+           .truth = {.label = "sh_l2, rgba16f, full, 32x32 faces",
+                     .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full", "gi.face_size=32"}},
            .truthNote = "Embree (platforms/truth, bounceReference): the sun's single bounce traced at each pixel's own "
                         "surface about its normal, the whole scene unclipped, 256 cosine-weighted rays per pixel, "
                         "de-normalized by the frame's sun; the truth row is the costliest configuration, measured "
@@ -292,6 +298,9 @@ std::unique_ptr<Technique> create(FrameContext& ctx, const Scene& scene, std::ve
     throw Error(name + ": baked with basis " + toString(file.basis) + " and storage " + toString(file.storage) +
                 "; the tier asks for " + t.getEnum("gi", "basis") + " and " + t.getEnum("gi", "storage") +
                 " (bake it with this tier)");
+  if (file.basis == Basis::ShL2 && ctx.device.caps().limits.maxColorTargets < 8)
+    throw Error(name + ": SH L2 probes need 8 colour targets; the device has " +
+                std::to_string(ctx.device.caps().limits.maxColorTargets) + " (bake with gi.basis = ambient_cube)");
   if (!ctx.sunUp) {
     notes.push_back("gi: the sun is down, so there is no sun bounce to add");
     return nullptr;

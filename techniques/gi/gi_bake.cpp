@@ -29,7 +29,7 @@ namespace squall::techniques::gi {
 namespace {
 
 constexpr uint32_t kSlots = kSectorProbes * kSectorProbes;
-constexpr uint32_t kValues = 19;  // gi_bake.comp: 6 directions x rgb, back-face solid angle
+constexpr uint32_t kValues = 28;  // gi_bake.comp: 9 values (directions or SH L2 coefficients) x rgb, back faces
 constexpr float kNear = 0.05f;
 constexpr float kBakeChunk = 16.0f;  // metres: chunkForBake (8, 16, 32, 64 m: 102, 148, 136, 134 probes/s)
 
@@ -39,10 +39,10 @@ struct BakeUniforms {
 };
 
 // gi_bake.comp's texel table: per texel of the six faces, its direction and exact solid angle,
-// the clamped-cosine weight of each stored direction times that solid angle, and the ray length
-// per unit of view depth.
+// the weight of each stored value times that solid angle (the clamped cosine toward each stored
+// direction, or SH L2's Y_k(w): the projection), and the ray length per unit of view depth.
 struct TexelEntry {
-  glm::vec4 direction, weights0, weights1;
+  glm::vec4 direction, weights0, weights1, weights2;
 };
 
 // The solid angle of the part of a cube face (at distance 1, [-1, 1]^2) below and left of (u, v):
@@ -146,6 +146,8 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
   if (atlasW > device.caps().limits.maxTexture2D || settings.shadowSize > device.caps().limits.maxTexture2D)
     throw Error("bake: cube face size " + std::to_string(R) + " or shadow size " + std::to_string(settings.shadowSize) +
                 " makes a texture beyond the device's largest (" + std::to_string(device.caps().limits.maxTexture2D) + ")");
+  if (settings.basis == Basis::ShL2 && settings.storage == Storage::Rgba8)
+    throw Error("bake: SH L2 coefficients need half-float storage (gi.storage = rgba16f), not 8-bit");
   if (!device.caps().compute || !device.caps().storageBuffers)
     throw Error("bake: the device lacks compute shaders or storage buffers (the convolution runs in compute)");
 
@@ -255,10 +257,15 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
                               cornerArea(x + h, y + h);
         TexelEntry& e = table[f * R * R + ty * R + tx];
         e.direction = glm::vec4(w, float(dOmega));
-        float weights[6] = {};
+        float weights[9] = {};
         for (size_t k = 0; k < basis.size(); ++k) weights[k] = std::max(glm::dot(w, basis[k]), 0.0f) * float(dOmega);
+        if (settings.basis == Basis::ShL2) {
+          const std::array<float, 9> y = shL2Basis(w);
+          for (int k = 0; k < 9; ++k) weights[k] = y[k] * float(dOmega);
+        }
         e.weights0 = glm::vec4(weights[0], weights[1], weights[2], weights[3]);
-        e.weights1 = glm::vec4(weights[4], weights[5], 1.0f / glm::dot(w, kFaces[f].dir), 0);
+        e.weights1 = glm::vec4(weights[4], weights[5], weights[6], weights[7]);
+        e.weights2 = glm::vec4(weights[8], 0, 0, 1.0f / glm::dot(w, kFaces[f].dir));
       }
   }
   const rhi::Owned<rhi::Buffer> texels{device, device.createBuffer({.size = table.size() * sizeof(TexelEntry),
@@ -415,7 +422,7 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
       const uint32_t cell = (sz * kSectorProbes + k / kSectorProbes) * cx + sx * kSectorProbes + k % kSectorProbes;
       if (std::isnan(layout.probeY[cell])) continue;
       const float* r = &values[m * perSector + size_t(k) * kHours * kValues];
-      const float back = r[18] / (4 * 3.14159265358979f);  // of the whole sphere's solid angle
+      const float back = r[kValues - 1] / (4 * 3.14159265358979f);  // of the whole sphere's solid angle
       out.backFaces[cell] = back;
       if (back > 0.5f) {  // inside geometry: left out
         out.layout.probeY[cell] = std::numeric_limits<float>::quiet_NaN();
@@ -426,7 +433,9 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
         for (uint32_t d = 0; d < dirs; ++d)
           for (uint32_t c = 0; c < 3; ++c) {
             const float v = r[h * kValues + d * 3 + c];
-            out.irradiance[out.index(cell, h, d) + c] = quantize(settings.storage, std::max(v, 0.0f));
+            // Irradiance is not negative (rounding can make it so); SH coefficients may be.
+            out.irradiance[out.index(cell, h, d) + c] =
+                quantize(settings.storage, settings.basis == Basis::ShL2 && d > 0 ? v : std::max(v, 0.0f));
           }
     }
   }

@@ -43,10 +43,21 @@ const glm::vec3 kAmbientCube[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0},
 
 std::span<const glm::vec3> basisDirections(Basis basis) {
   if (basis == Basis::AmbientCube) return kAmbientCube;
+  if (basis == Basis::ShL2) return {};
   return kFarCry3;
 }
 
+uint32_t basisSize(Basis basis) { return basis == Basis::ShL2 ? 9 : uint32_t(basisDirections(basis).size()); }
+
 std::vector<float> basisWeights(Basis basis, glm::vec3 n) {
+  if (basis == Basis::ShL2) {
+    constexpr float kPi = 3.14159265358979f;
+    constexpr float a[9] = {kPi, 2 * kPi / 3, 2 * kPi / 3, 2 * kPi / 3, kPi / 4, kPi / 4, kPi / 4, kPi / 4, kPi / 4};
+    const std::array<float, 9> y = shL2Basis(n);
+    std::vector<float> w(9);
+    for (int k = 0; k < 9; ++k) w[k] = a[k] * y[k];
+    return w;
+  }
   const auto dirs = basisDirections(basis);
   std::vector<float> w(dirs.size());
   for (size_t i = 0; i < dirs.size(); ++i) {
@@ -64,15 +75,21 @@ std::array<float, 9> shL2Basis(glm::vec3 w) {
 }
 
 float shL2Irradiance(const std::array<float, 9>& c, glm::vec3 n) {
-  constexpr float kPi = 3.14159265358979f;
-  constexpr float a[9] = {kPi, 2 * kPi / 3, 2 * kPi / 3, 2 * kPi / 3, kPi / 4, kPi / 4, kPi / 4, kPi / 4, kPi / 4};
-  const std::array<float, 9> y = shL2Basis(n);
+  const std::vector<float> w = basisWeights(Basis::ShL2, n);
   float e = 0;
-  for (int k = 0; k < 9; ++k) e += a[k] * c[k] * y[k];
+  for (int k = 0; k < 9; ++k) e += w[k] * c[k];
   return e;
 }
 
-const char* toString(Basis basis) { return basis == Basis::AmbientCube ? "ambient_cube" : "fc3"; }
+const char* toString(Basis basis) {
+  return basis == Basis::AmbientCube ? "ambient_cube" : basis == Basis::ShL2 ? "sh_l2" : "fc3";
+}
+Basis basisNamed(const std::string& name) {
+  for (Basis b : {Basis::FarCry3, Basis::AmbientCube, Basis::ShL2})
+    if (name == toString(b)) return b;
+  throw Error("unknown GI basis \"" + name + "\" (fc3, ambient_cube, sh_l2)");
+}
+
 const char* toString(Storage storage) { return storage == Storage::Rgba16F ? "rgba16f" : "rgba8"; }
 
 // ---------------------------------------------------------------------------------------------
@@ -361,9 +378,11 @@ ProbeFile decodeProbeFile(const std::vector<uint8_t>& bytes, const std::filesyst
   f.latitude = r.get<float>("the latitude");
   f.dayOfYear = r.get<int32_t>("the day");
   const uint32_t basis = r.get<uint32_t>("the basis"), storage = r.get<uint32_t>("the storage");
-  if (basis > 1) throw Error(name + ": unknown basis " + std::to_string(basis));
+  if (basis > 2) throw Error(name + ": unknown basis " + std::to_string(basis));
   if (storage > 1) throw Error(name + ": unknown storage " + std::to_string(storage));
   f.basis = Basis(basis), f.storage = Storage(storage);
+  if (f.basis == Basis::ShL2 && f.storage == Storage::Rgba8)
+    throw Error(name + ": SH L2 coefficients in 8-bit storage (they need half floats)");
   f.shard = r.get<uint32_t>("the shard");
   f.shards = r.get<uint32_t>("the shard count");
   if (f.shards == 0 || f.shard >= f.shards)
@@ -404,7 +423,8 @@ ProbeFile decodeProbeFile(const std::vector<uint8_t>& bytes, const std::filesyst
             for (uint32_t d = 0; d < texelsPerColour(dirs) * 4; ++d) {
               const float v = f.storage == Storage::Rgba8 ? r.get<uint8_t>("irradiance") / 255.0f
                                                           : fromHalf(r.get<uint16_t>("irradiance"));
-              if (!std::isfinite(v) || v < 0)
+              // Irradiance is never negative; SH L2 coefficients may be (but for the first).
+              if (!std::isfinite(v) || (v < 0 && (f.basis != Basis::ShL2 || d == 0)))
                 throw Error(name + ": probe " + std::to_string(cell) + " hour " + std::to_string(h) +
                             " holds a non-finite or negative irradiance");
               if (d < dirs) f.irradiance[f.index(cell, h, d) + 2 - c] = v;

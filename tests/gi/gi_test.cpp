@@ -383,6 +383,20 @@ TEST_P(GiTest, BakeOfALitFloorMatchesTheClosedForm) {
       }
     }
   }
+  // SH L2: the floor's radiance L = rho sin(elevation) / pi over the lower hemisphere projects to
+  // c_0 = Y_00 2 pi L and, on Y_1,-1 = 0.488603 y, c_1 = -0.488603 pi L (the integral of y over
+  // y < 0); every other coefficient integrates to 0 (odd in x or z, or 3 z^2 - 1 and x^2 - y^2
+  // whose hemisphere integrals cancel).
+  const ProbeFile f = bakeProbes(*device_, s, layoutWith({-16, -16}, {{8, 8}}, 0.5f), {.basis = Basis::ShL2, .storage = Storage::Rgba16F});
+  const uint32_t cell = 8 * kSectorProbes + 8;
+  for (uint32_t h = 0; h < kHours; ++h) {
+    const SunSky sun = sunSky(h * kHourStep, s.latitudeDegrees, s.dayOfYear);
+    const float L = sun.sunDirection.y > 0 ? rho * sun.sunDirection.y / 3.14159265f : 0.0f;
+    const float want[9] = {0.282095f * 2 * 3.14159265f * L, -0.488603f * 3.14159265f * L, 0, 0, 0, 0, 0, 0, 0};
+    for (uint32_t d = 0; d < 9; ++d)
+      for (uint32_t k = 0; k < 3; ++k)
+        EXPECT_NEAR(f.irradiance[f.index(cell, h, d) + k], want[d], 0.012f * want[0] + 2e-4f) << "sh_l2 hour " << h * 3 << " coefficient " << d;
+  }
 }
 
 TEST_P(GiTest, ProbeInsideAClosedBoxIsLeftOut) {
@@ -420,6 +434,15 @@ class GiRuntime : public GiTest {
     return s;
   }
   static bool inHole(uint32_t i, uint32_t j) { return i >= 4 && i <= 8 && j >= 4 && j <= 8; }
+  // SH L2's coefficients in the test's files: value(h) times these, so that the floor (normal up)
+  // gets value(h) x shUp(), the sum of the weights gi.h's basisWeights gives them.
+  static constexpr float kSh[9] = {2.0f, 1.0f, 0.3f, 0.2f, 0.1f, 0.1f, 0.4f, 0.1f, 0.2f};
+  static float shUp() {
+    const std::vector<float> w = basisWeights(Basis::ShL2, {0, 1, 0});
+    float e = 0;
+    for (int k = 0; k < 9; ++k) e += w[k] * kSh[k];
+    return e;
+  }
   fs::path writeProbes(const Scene& s, Basis basis, const std::function<float(uint32_t)>& value) const {
     ProbeFile f;
     f.sceneHash = geometryHash(s);
@@ -437,9 +460,10 @@ class GiRuntime : public GiTest {
     for (uint32_t c = 0; c < f.layout.probeY.size(); ++c)
       if (!std::isnan(f.layout.probeY[c]))
         for (uint32_t h = 0; h < kHours; ++h)
-          for (uint32_t d = 0; d < dirs.size(); ++d)
+          for (uint32_t d = 0; d < f.directions(); ++d)
             for (uint32_t k = 0; k < 3; ++k)  // upward directions hold value(h); the rest 0.9
-              f.irradiance[f.index(c, h, d) + k] = quantize(f.storage, dirs[d].y > 0 ? value(h) : 0.9f);
+              f.irradiance[f.index(c, h, d) + k] =
+                  quantize(f.storage, basis == Basis::ShL2 ? kSh[d] * value(h) : dirs[d].y > 0 ? value(h) : 0.9f);
     const fs::path p = scratch("runtime-" + GetParam() + ".sqgi");
     writeProbeFile(p, f);
     return p;
@@ -447,7 +471,7 @@ class GiRuntime : public GiTest {
   // The linear radiance of the frame, with the scene's probe file or without.
   conformance::Image render(Scene s, const fs::path& probes, Basis basis) const {
     s.probeFile = probes;
-    const std::string b = basis == Basis::AmbientCube ? "gi.basis=ambient_cube" : "gi.basis=fc3";
+    const std::string b = std::string("gi.basis=") + toString(basis);
     Renderer r(*device_, s,
                resolveTier(frameSchema(), "current-gen",
                            {"shadow.size=512", "lighting.resolution=full", "gi.resolution=full", "gi.storage=rgba16f", b},
@@ -476,14 +500,14 @@ class GiRuntime : public GiTest {
 };
 
 TEST_P(GiRuntime, AddsTheProbesBounceThroughWeightsHolesEdgesAndFade) {
-  for (Basis basis : {Basis::FarCry3, Basis::AmbientCube}) {
+  for (Basis basis : {Basis::FarCry3, Basis::AmbientCube, Basis::ShL2}) {
     SCOPED_TRACE(toString(basis));
     const Scene s = scene(12, 25);  // on a key: hour 4 (12:00) alone
     const auto value = [](uint32_t h) { return 0.25f + 0.125f * h; };
     const fs::path probes = writeProbes(s, basis, value);
     const conformance::Image with = render(s, probes, basis), without = render(s, {}, basis);
     const SunSky sun = sunSky(12, 25, s.dayOfYear);
-    const float e = value(4);  // FC3: 3 x 1/3 x value; ambient cube: 1 x value
+    const float e = value(4) * (basis == Basis::ShL2 ? shUp() : 1.0f);  // FC3: 3 x 1/3 x value; cube: 1 x value
     expectAdded(with, without, {5, 0, 25}, e, sun, "among probes");
     expectAdded(with, without, {13, 0, 13}, 0, sun, "inside the hole");
     expectAdded(with, without, {8.5f, 0, 13}, e, sun, "at the hole's edge (weights renormalized)");
@@ -604,7 +628,7 @@ TEST_P(GiTest, NightWrongSceneAndWrongBasis) {
     Renderer r(*device_, s, resolveTier(frameSchema(), "next-gen", {}, device_->caps()), {64, 36});
     ADD_FAILURE() << "rendered an fc3 file with the ambient cube";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("the tier asks for ambient_cube"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the tier asks for sh_l2"), std::string::npos) << e.what();
   }
 }
 

@@ -39,11 +39,21 @@ enum class Basis : uint32_t {
   // Valve's ambient cube (McTaggart 2004, Mitchell et al. 2006): +-x, +-y, +-z, weights n^2 of
   // the faces n points to; the weights sum to 1.
   AmbientCube = 1,
+  // Spherical harmonics to order 2 (shL2Basis below): 9 coefficients of the radiance per colour,
+  // the irradiance rebuilt as E(n) = sum_k A_k Y_k(n) c_k. Measured the best of the three on the
+  // street's bounce (tests/gi: 1.2% of the mean against the cube's 22.8%): next-gen's. Needs
+  // half-float storage (coefficients can be negative).
+  ShL2 = 2,
 };
+// The stored directions of FC3 and the ambient cube (empty for SH L2, which stores coefficients).
 std::span<const glm::vec3> basisDirections(Basis basis);
-// The weights of each stored direction for a unit normal n (the same rule as the shader).
+// Values stored per colour: 4, 6 or 9.
+uint32_t basisSize(Basis basis);
+// The weight of each stored value for a unit normal n, E(n) = sum_k w_k stored_k (the same rule
+// as the shader): FC3's clamped cosines, the cube's n^2, SH L2's A_k Y_k(n).
 std::vector<float> basisWeights(Basis basis, glm::vec3 n);
 const char* toString(Basis basis);
+Basis basisNamed(const std::string& name);  // toString's inverse (gi.basis); throws naming an unknown one
 
 // Spherical harmonics to order 2 (9 coefficients per colour), the talk's other candidate for a
 // better basis (slide 32), measured against the ambient cube (tests/gi, README): the real SH
@@ -118,7 +128,7 @@ struct ProbeFile {
   std::vector<float> irradiance;  // [cell][hour][direction][rgb]
   // Per cell: the fraction of the probe's cube map that showed back faces (inside geometry).
   std::vector<float> backFaces;
-  uint32_t directions() const { return static_cast<uint32_t>(basisDirections(basis).size()); }
+  uint32_t directions() const { return basisSize(basis); }  // values per colour (SH L2: coefficients)
   size_t index(uint32_t cell, uint32_t hour, uint32_t dir) const {
     return ((static_cast<size_t>(cell) * kHours + hour) * directions() + dir) * 3;
   }
