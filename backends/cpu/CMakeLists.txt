@@ -44,10 +44,13 @@ target_compile_options(squall_backend_cpu PRIVATE ${SQUALL_CPU_OPT})
 if(SQUALL_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  add_executable(squall_cpu_tests test/cpu_backend_test.cpp test/images_header_test.cpp
+  add_executable(squall_cpu_tests test/cpu_backend_test.cpp test/images_header_test.cpp test/fastmath_test.cpp
                  ${SQUALL_TEST_SANITIZER_SOURCES})
   target_link_libraries(squall_cpu_tests PRIVATE squall::backends squall::cpu_runtime squall::conformance squall_test_support
                         squall_conformance_shaders GTest::gtest_main)
+  # 16-float lane vectors on a baseline x86-64 build: GCC's -Wpsabi notes that AVX-512 code
+  # would pass them in registers; fastmath.h's functions are always inlined (no calls exist).
+  set_source_files_properties(test/fastmath_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
   # Labels as a directory property: gtest_discover_tests' PROPERTIES loses list values.
   set_property(DIRECTORY PROPERTY LABELS unit cpu)
   gtest_discover_tests(squall_cpu_tests TEST_PREFIX "cpu-backend." DISCOVERY_TIMEOUT 60)

@@ -8,7 +8,7 @@ find_package(benchmark REQUIRED)
 
 squall_add_shader_library(squall_bench_shaders SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders
                           SOURCES tri.vert tri.frag touch.comp fullscreen.vert sao.frag sao.comp small_tri.vert
-                                  color.frag sprite.vert sprite.geom)
+                                  color.frag sprite.vert sprite.geom branchy.frag taps16.frag)
 
 if(SQUALL_VULKAN)
   add_executable(squall_bench_rhi_overhead rhi_overhead_vulkan.cpp)

@@ -1,4 +1,4 @@
-// The CPU backend against lavapipe (Mesa's Vulkan on llvmpipe): four workloads, the same rhi
+// The CPU backend against lavapipe (Mesa's Vulkan on llvmpipe): six workloads, the same rhi
 // calls and SPIR-V on both devices, in one run, with the same number of threads.
 //
 //   fullscreen  1280x720 full-screen fragment pass: an SAO-like shader, 8 depth taps on a
@@ -7,6 +7,11 @@
 //   small_tris  200,000 triangles of a few pixels each (100,000 indexed quads), depth tested,
 //               colour interpolated
 //   gs_sprites  100,000 points expanded to quads by a geometry shader, alpha blended
+//   branchy     1280x720 full-screen fragment pass with divergent control flow: a loop whose
+//               trip count differs per pixel (0-47), break, continue, and a discard of a quarter
+//               of the pixels (branchy.frag)
+//   taps16      1280x720 full-screen fragment pass of 16 bilinear textureLod lookups per pixel
+//               on an RGBA8 texture (taps16.frag)
 //
 // Each iteration records, submits and waits for one command list. The thread count is
 // SQUALL_BENCH_THREADS (default: the machine's cores), given to the CPU backend as
@@ -51,9 +56,9 @@ struct Random {
 
 struct Workloads {
   std::unique_ptr<rhi::Device> device;
-  rhi::Texture depth, color, storage, depthTarget;
+  rhi::Texture depth, color, storage, depthTarget, pattern;
   rhi::Sampler clampLinear;
-  rhi::Pipeline sao, saoCompute, smallTris, sprites;
+  rhi::Pipeline sao, saoCompute, smallTris, sprites, branchy, taps16;
   rhi::Buffer quadVertices, quadIndices, spritePoints;
 
   explicit Workloads(const char* backend) {
@@ -81,6 +86,33 @@ struct Workloads {
                                                      .fragment = d.createShader(spirv("sao.frag"), "sao.frag"),
                                                      .colorTargets = {{.format = rhi::Format::RGBA8Unorm}},
                                                      .name = "bench.sao"});
+    branchy = d.createPipeline(rhi::GraphicsPipelineDesc{
+        .vertex = fullscreen,
+        .fragment = d.createShader(spirv("branchy.frag"), "branchy.frag"),
+        .colorTargets = {{.format = rhi::Format::RGBA8Unorm}},
+        .name = "bench.branchy"});
+    taps16 = d.createPipeline(rhi::GraphicsPipelineDesc{
+        .vertex = fullscreen,
+        .fragment = d.createShader(spirv("taps16.frag"), "taps16.frag"),
+        .colorTargets = {{.format = rhi::Format::RGBA8Unorm}},
+        .name = "bench.taps16"});
+    // The texture taps16 filters: smooth gradients with noise on top (every bilinear blend
+    // of four texels differs from its neighbours').
+    {
+      std::vector<uint8_t> texels(size_t(kWidth) * kHeight * 4);
+      Random noise{7};
+      for (uint32_t y = 0; y < kHeight; ++y)
+        for (uint32_t x = 0; x < kWidth; ++x) {
+          uint8_t* t = &texels[(size_t(y) * kWidth + x) * 4];
+          t[0] = uint8_t((x * 255) / kWidth);
+          t[1] = uint8_t((y * 255) / kHeight);
+          t[2] = uint8_t(noise.next() * 255.0f);
+          t[3] = 255;
+        }
+      pattern = d.createTexture(
+          {.format = rhi::Format::RGBA8Unorm, .width = kWidth, .height = kHeight, .name = "bench.pattern"});
+      d.writeTexture(pattern, rhi::bytesOf(texels));
+    }
     saoCompute = d.createPipeline(
         rhi::ComputePipelineDesc{.compute = d.createShader(spirv("sao.comp"), "sao.comp"), .name = "bench.sao.comp"});
 
@@ -145,6 +177,12 @@ struct Workloads {
       cmd.beginRenderPass({.name = "sao", .colors = {{.texture = color}}});
       cmd.setPipeline(sao);
       cmd.bindTexture("depthTexture", depth, clampLinear);
+      cmd.draw(3);
+      cmd.endRenderPass();
+    } else if (workload == "branchy" || workload == "taps16") {
+      cmd.beginRenderPass({.name = workload, .colors = {{.texture = color}}});
+      cmd.setPipeline(workload == "branchy" ? branchy : taps16);
+      if (workload == "taps16") cmd.bindTexture("colorTexture", pattern, clampLinear);
       cmd.draw(3);
       cmd.endRenderPass();
     } else if (workload == "compute") {
@@ -258,7 +296,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void Finalize() override {
     ConsoleReporter::Finalize();
     std::printf("\nworkload      cpu / lavapipe (real time, %s)\n", "median of repetitions where repeated");
-    for (const char* w : {"fullscreen", "compute", "small_tris", "gs_sprites"}) {
+    for (const char* w : {"fullscreen", "compute", "small_tris", "gs_sprites", "branchy", "taps16"}) {
       const auto cpu = times_.find(std::string(w) + "/cpu"), lvp = times_.find(std::string(w) + "/vulkan");
       if (cpu == times_.end() || lvp == times_.end()) continue;
       std::printf("%-13s %.2f  (%.2f ms / %.2f ms)\n", w, cpu->second / lvp->second, cpu->second, lvp->second);
@@ -277,7 +315,7 @@ int main(int argc, char** argv) {
   setenv("SQUALL_CPU_THREADS", threads.c_str(), 1);
   setenv("LP_NUM_THREADS", threads.c_str(), 1);
   benchmark::AddCustomContext("threads (cpu backend and llvmpipe)", threads);
-  const std::vector<const char*> names = {"fullscreen", "compute", "small_tris", "gs_sprites"};
+  const std::vector<const char*> names = {"fullscreen", "compute", "small_tris", "gs_sprites", "branchy", "taps16"};
   if (!outputsAgree(names)) return 1;
   for (const char* w : names)
     for (const char* b : {"cpu", "vulkan"})

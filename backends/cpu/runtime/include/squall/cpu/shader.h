@@ -20,6 +20,7 @@
 // GLM's inline functions disagree on the ABI and corrupt the stack (found by ASan).
 #include <glm/glm.hpp>
 
+#include <squall/cpu/fastmath.h>
 #include <squall/rhi/reflection.h>
 #include <squall/rhi/types.h>
 
@@ -357,31 +358,11 @@ T atomicMax(T& mem, T v) {
   return old;
 }
 // sin and cos inline, without a call into libm per component (a shader calls them per pixel:
-// an SAO-style pass spends more time in libm's sinf than in its texture taps). Cody-Waite
-// reduction by pi/2 in double (pi/2 in three parts, the first two of 12 bits, so k * part is
-// exact for every |x| < 2^40: spiral-tap shaders feed hashes of the pixel's coordinates), then
-// Cephes' minimax polynomials on [-pi/4, pi/4] in float: absolute error below 1e-6 (measured
-// by the runtime's test; Vulkan allows 2^-11). Larger arguments and NaN go to libm.
-inline void sinCos(float x, float& s, float& c) {
-  const double d = x;
-  if (!(std::abs(d) < 1099511627776.0)) {
-    s = std::sin(x);
-    c = std::cos(x);
-    return;
-  }
-  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding and subtracting it rounds to integer
-  const double k = (d * 0.63661977236758134308 + kRound) - kRound;
-  const float r = float(((d - k * 1.5703125) - k * 4.837512969970703125e-4) - k * 7.549789954891882e-08);
-  const float r2 = r * r;
-  const float ps = r + r * r2 * (-1.6666654611e-1f + r2 * (8.3321608736e-3f + r2 * -1.9515295891e-4f));
-  const float pc =
-      1.0f - 0.5f * r2 + r2 * r2 * (4.166664568298827e-2f + r2 * (-1.388731625493765e-3f + r2 * 2.443315711809948e-5f));
-  const int q = int(int64_t(k) & 3);
-  s = (q & 1) ? pc : ps;
-  c = (q & 1) ? ps : pc;
-  if (q & 2) s = -s;
-  if ((q + 1) & 2) c = -c;
-}
+// an SAO-style pass spends more time in libm's sinf than in its texture taps): fastmath.h's
+// lane-wide sinCos at one lane, so that scalar and lane-wide invocations give the same bits
+// (Cody-Waite reduction in double, Cephes' polynomials; absolute error below 2e-7, measured by
+// the runtime's tests; Vulkan allows 2^-11). Arguments beyond 2^40 and NaN go to libm.
+inline void sinCos(float x, float& s, float& c) { lanes::scalar::sinCos(x, s, c); }
 
 inline float sin(float x) {
   float s, c;
