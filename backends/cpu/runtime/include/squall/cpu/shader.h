@@ -387,6 +387,39 @@ vec<L, float, Q> cos(const vec<L, float, Q>& v) {
   return r;
 }
 
+// exp, exp2, log, log2, pow and atan (one and two arguments): fastmath.h's polynomials at one
+// lane (errors against libm stated and tested there), so that a lane-wide invocation computes
+// the bits a scalar one does. sqrt and inversesqrt stay GLM's (correctly rounded sqrt, and
+// 1 / sqrt: the same bits as fastmath.h's).
+#define SQUALL_GLSL_UNARY(name)                                         \
+  inline float name(float x) { return lanes::scalar::name(x); }        \
+  template <length_t L, qualifier Q>                                    \
+  vec<L, float, Q> name(const vec<L, float, Q>& v) {                    \
+    vec<L, float, Q> r;                                                 \
+    for (length_t i = 0; i < L; ++i) r[i] = lanes::scalar::name(v[i]);  \
+    return r;                                                           \
+  }
+SQUALL_GLSL_UNARY(exp)
+SQUALL_GLSL_UNARY(exp2)
+SQUALL_GLSL_UNARY(log)
+SQUALL_GLSL_UNARY(log2)
+SQUALL_GLSL_UNARY(atan)
+#undef SQUALL_GLSL_UNARY
+inline float pow(float x, float y) { return lanes::scalar::pow(x, y); }
+template <length_t L, qualifier Q>
+vec<L, float, Q> pow(const vec<L, float, Q>& x, const vec<L, float, Q>& y) {
+  vec<L, float, Q> r;
+  for (length_t i = 0; i < L; ++i) r[i] = lanes::scalar::pow(x[i], y[i]);
+  return r;
+}
+inline float atan(float y, float x) { return lanes::scalar::atan2(y, x); }
+template <length_t L, qualifier Q>
+vec<L, float, Q> atan(const vec<L, float, Q>& y, const vec<L, float, Q>& x) {
+  vec<L, float, Q> r;
+  for (length_t i = 0; i < L; ++i) r[i] = lanes::scalar::atan2(y[i], x[i]);
+  return r;
+}
+
 template <class T>
 T atomicCompSwap(T& mem, T compare, T v) {
   std::atomic_ref<T>(mem).compare_exchange_strong(compare, v);
