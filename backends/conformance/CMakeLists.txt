@@ -13,7 +13,7 @@ squall_add_shader_library(squall_conformance_shaders
     points.vert mismatch.vert
     point_quads.geom
     color.frag mrt.frag blend_source.frag sample_fullscreen.frag sample_depth.frag
-    sample_depth_compare.frag sample_lod.frag sample_array.frag sample_3d.frag mismatch.frag
+    sample_depth_compare.frag sample_lod.frag sample_array.frag sample_3d.frag mismatch.frag discard.frag
     storage_buffer.comp storage_image.comp atomic_append.comp write_indirect.comp
     indirect_groups.comp ubo_layout.comp ssbo_layout.comp push_constants.comp)
 

@@ -405,6 +405,29 @@ Result viewportScissor(Context& ctx) {
   return ctx.result();
 }
 
+// discard.frag on a 16x8 target cleared to (0, 0, 0.2, 1): a pixel keeps the clear colour where
+// main discards it (x + y even) or a function main calls does (x a multiple of 3), and gets the
+// shader's exact codes (17x, 17y, 255, 255) elsewhere. Exact.
+Result discardFragments(Context& ctx) {
+  ctx.requireFormat(Format::RGBA8Unorm, rhi::kFormatRenderTarget, "a colour attachment");
+  const uint32_t w = 16, h = 8;
+  rhi::Texture out = renderTarget(ctx, Format::RGBA8Unorm, w, h, "discard");
+  rhi::Pipeline p = fullscreenPipeline(ctx, "discard.frag", {{.format = Format::RGBA8Unorm}}, "discard");
+  rhi::CommandList cmd = ctx.device().commands("discard");
+  cmd.beginRenderPass({.name = "discard", .colors = {{.texture = out, .clear = {0, 0, unorm8(51), 1}}}});
+  cmd.setPipeline(p);
+  cmd.draw(3);
+  cmd.endRenderPass();
+  ctx.submitAndWait(std::move(cmd));
+  using V = std::array<double, 4>;
+  ctx.compareExact(ctx.device().readTexture(out), makeImage(Format::RGBA8Unorm, w, h, [](uint32_t x, uint32_t y) {
+                     if ((x + y) % 2 == 0 || x % 3 == 0) return V{0, 0, 51 / 255.0, 1};
+                     return V{17.0 * x / 255, 17.0 * y / 255, 1, 1};
+                   }),
+                   "discarded and kept pixels");
+  return ctx.result();
+}
+
 }  // namespace
 
 void registerRasterCases(std::vector<Case>& out) {
@@ -418,6 +441,7 @@ void registerRasterCases(std::vector<Case>& out) {
   out.push_back({"blend_additive", "additive blending (One, One) on RGBA8", blendAdditive});
   out.push_back({"blend_alpha", "alpha blending (SrcAlpha, OneMinusSrcAlpha) on RGBA8", blendAlpha});
   out.push_back({"viewport_scissor", "viewport mapping and scissor rects", viewportScissor});
+  out.push_back({"discard", "discard from main and from a function main calls", discardFragments});
 }
 
 }  // namespace squall::conformance

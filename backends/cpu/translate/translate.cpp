@@ -392,6 +392,12 @@ class SquallCpp : public CompilerCPP {
 
   // -- functions: members of Shader -----------------------------------------------------------
   void emit_function_prototype(SPIRFunction& func, const Bitset&) override {
+    // `discard` (OpKill) returns from a fragment shader's main, flagging the invocation, and
+    // throws from the functions main calls (see Discard in shader.h). SPIRV-Cross emits each
+    // function's prototype right before its body, so the literal applies to that body.
+    backend.discard_literal = func.self == ir.default_entry_point && get_execution_model() == ExecutionModelFragment
+                                  ? "{ gl_SquallDiscarded = true; return; }"
+                                  : "throw ::squall::cpu::Discard{}";
     if (func.self != ir.default_entry_point) add_function_overload(func);
     local_variable_names = resource_names;
     std::string decl = "inline " + type_to_glsl(get<SPIRType>(func.return_type)) + " ";

@@ -151,7 +151,8 @@ void runLane(Quad& q, uint32_t i) {
   squall::cpu::setInvocation("fragment", glm::ivec3(q.lanes[i].x, q.lanes[i].y, 0), !q.lanes[i].covered);
   try {
     fsm.main(at);
-  } catch (const Discard&) {
+    if (fsm.fragment(at)->gl_SquallDiscarded) q.discarded[i] = true;  // discard in main
+  } catch (const Discard&) {  // discard in a function main calls
     q.discarded[i] = true;
   }
 }

@@ -224,6 +224,8 @@ struct FragmentInvocation {
   float gl_FragDepth = 0;
   bool gl_HelperInvocation = false;
   int32_t gl_PrimitiveID = 0;
+  // Set by `discard` in the entry point, which then returns (see Discard).
+  bool gl_SquallDiscarded = false;
   // Derivatives across the invocation's 2x2 quad (fine: per row / per column of the quad).
   template <class T>
   static T dFdx(const T& v);
@@ -243,7 +245,10 @@ struct FragmentInvocation {
   static T dFdyCoarse(const T& v) { return dFdy(v); }
 };
 
-// `discard`: ends the fragment invocation (thrown, caught by the rasterizer).
+// `discard`: ends the fragment invocation. In main it sets gl_SquallDiscarded and returns; in a
+// function main calls it throws Discard, which the rasterizer catches (unwinding costs about a
+// microsecond and a half a fragment: thrown from main, it was 70% of a pass that discards a
+// quarter of its pixels).
 struct Discard {};
 
 struct GeometryInvocation {
