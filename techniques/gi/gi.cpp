@@ -34,14 +34,18 @@ class Gi final : public Technique {
   Gi(FrameContext& ctx, ProbeFile file, bool half, float fadeHeight)
       : ctx_(ctx), file_(std::move(file)), half_(half), fadeHeight_(fadeHeight) {
     rhi::Device& device = ctx.device;
-    const bool cube = file_.basis == Basis::AmbientCube;
-    shader_ = loadShader(device, shaders::squall_pass_shaders(), cube ? "gi/gi_apply_cube.frag" : "gi/gi_apply_fc3.frag");
+    const bool cube = file_.basis == Basis::AmbientCube, sh = file_.basis == Basis::ShL2;
+    shader_ = loadShader(device, shaders::squall_pass_shaders(),
+                         sh ? "gi/gi_apply_sh.frag" : cube ? "gi/gi_apply_cube.frag" : "gi/gi_apply_fc3.frag");
     pipeline_ = createScreenPipeline(ctx, shader_, rhi::Format::RGBA16F, "gi");
     denormalizeShader_ = loadShader(device, shaders::squall_pass_shaders(),
-                                    cube ? "gi/gi_denormalize_cube.frag" : "gi/gi_denormalize_fc3.frag");
+                                    sh     ? "gi/gi_denormalize_sh.frag"
+                                    : cube ? "gi/gi_denormalize_cube.frag"
+                                           : "gi/gi_denormalize_fc3.frag");
     texelsPerColour_ = (file_.directions() + 3) / 4;
-    // The de-normalized window: 3 x directions values, 4 per texture, and the presence.
-    const uint32_t targets = (3 * file_.directions() + 3) / 4 + 1;
+    // The de-normalized window (gi_denormalize.glsl): fc3's R, G, B and presence in 4 textures,
+    // the cube's 18 values and presence in 5, SH L2's 27 coefficients and presence in 8.
+    const uint32_t targets = sh ? 8 : cube ? 5 : 4;
     rhi::GraphicsPipelineDesc mrt{.vertex = ctx.fullscreen, .fragment = denormalizeShader_, .name = "gi_denormalize"};
     for (uint32_t t = 0; t < targets; ++t) {
       mrt.colorTargets.push_back({.format = rhi::Format::RGBA16F});
@@ -49,7 +53,7 @@ class Gi final : public Technique {
                                                        .width = kWindowProbes,
                                                        .height = kWindowProbes,
                                                        .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
-                                                       .name = t + 1 == targets ? "gi.presence" : "gi.values"})});
+                                                       .name = "gi.window"})});
     }
     denormalize_ = {device, device.createPipeline(mrt)};
     linearClamp_ = {device, device.createSampler({.minFilter = rhi::Filter::Linear,
@@ -112,16 +116,22 @@ class Gi final : public Technique {
         p.cmd.endRenderPass();
       };
     });
-    GraphTexture out;
+    // The result is the module's own (kept after the frame: keptProduct, what `squall report`
+    // compares with the ray-traced bounce), made again when the frame's size changes.
+    const uint32_t width = half_ ? (ctx_.size.width + 1) / 2 : ctx_.size.width;
+    const uint32_t height = half_ ? (ctx_.size.height + 1) / 2 : ctx_.size.height;
+    if (!result_ || ctx_.device.desc(result_).width != width || ctx_.device.desc(result_).height != height)
+      result_ = {ctx_.device, ctx_.device.createTexture({.format = rhi::Format::RGBA16F,
+                                                         .width = width,
+                                                         .height = height,
+                                                         .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
+                                                         .name = "indirect_diffuse"})};
+    const GraphTexture out = graph.importTexture("indirect_diffuse", result_, ctx_.device.desc(result_));
     graph.addPass("gi", [&](PassBuilder& b) {
       b.read(normal);
       b.read(depth);
       for (GraphTexture t : window) b.read(t);
-      out = b.create({.format = rhi::Format::RGBA16F,
-                      .width = half_ ? (ctx_.size.width + 1) / 2 : ctx_.size.width,
-                      .height = half_ ? (ctx_.size.height + 1) / 2 : ctx_.size.height,
-                      .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
-                      .name = "indirect_diffuse"});
+      b.write(out);
       return [this, normal, depth, out](PassContext& p) {
         p.cmd.beginRenderPass({.name = "gi", .colors = {{.texture = p.texture(out), .load = rhi::LoadOp::DontCare}}});
         p.cmd.setPipeline(pipeline_);
@@ -129,9 +139,8 @@ class Gi final : public Technique {
         p.cmd.setUniforms("GiUniforms", uniforms_);
         p.cmd.bindTexture("gbufferNormal", p.texture(normal), ctx_.pointClamp);
         p.cmd.bindTexture("gbufferDepth", p.texture(depth), ctx_.pointClamp);
-        for (size_t t = 0; t + 1 < window_.size(); ++t)
+        for (size_t t = 0; t < window_.size(); ++t)
           p.cmd.bindTexture("giValues" + std::to_string(t), window_[t], linearClamp_);
-        p.cmd.bindTexture("giPresence", window_.back(), linearClamp_);
         p.cmd.draw(3);
         p.cmd.endRenderPass();
       };
@@ -140,10 +149,15 @@ class Gi final : public Technique {
   }
 
   std::vector<PlannedPass> passes() const override { return {{Phase::Screen, "gi_denormalize"}, {Phase::Screen, "gi"}}; }
-  // The resident window's probe data (8 hours) and heights, and its de-normalized textures.
+  // The resident window's probe data (8 hours) and heights, its de-normalized textures, and the
+  // result (indirect_diffuse, RGBA16F).
   uint64_t bytes() const override {
     const uint64_t texel = file_.storage == Storage::Rgba8 ? 4 : 8;
-    return uint64_t(kWindowProbes) * kWindowProbes * (kHours * 3 * texelsPerColour_ * texel + 4 + window_.size() * 8);
+    const uint64_t result = result_ ? uint64_t(ctx_.device.desc(result_).width) * ctx_.device.desc(result_).height * 8 : 0;
+    return uint64_t(kWindowProbes) * kWindowProbes * (kHours * 3 * texelsPerColour_ * texel + 4 + window_.size() * 8) + result;
+  }
+  rhi::Texture keptProduct(std::string_view name) const override {
+    return name == product::kIndirectDiffuse ? result_.get() : rhi::Texture{};
   }
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
     return {{"probes", file_.layout.placed - file_.layout.inside}, {"resident_probes", resident_}};
@@ -193,9 +207,9 @@ class Gi final : public Technique {
   uint32_t texelsPerColour_ = 1;
   rhi::Owned<rhi::Shader> shader_, denormalizeShader_;
   rhi::Owned<rhi::Pipeline> pipeline_, denormalize_;
-  std::vector<rhi::Owned<rhi::Texture>> window_;  // gi_denormalize's targets: values..., presence
+  std::vector<rhi::Owned<rhi::Texture>> window_;  // gi_denormalize's targets (gi_denormalize.glsl)
   rhi::Owned<rhi::Sampler> linearClamp_;
-  rhi::Owned<rhi::Texture> data_, heights_;
+  rhi::Owned<rhi::Texture> data_, heights_, result_;
   GiUniforms uniforms_{};
   bool uploaded_ = false;
   int cornerX_ = 0, cornerZ_ = 0;
@@ -208,8 +222,9 @@ void declareKeys(TierSchema& s) {
   s.addEnum("gi", "resolution", {{.name = "half"}, {.name = "full"}},
             "resolution of the GI pass; half reads G-buffer texel 2p, as half-resolution lighting does");
   s.addFloat("gi", "fade_height", 0.5, 100, "metres above the probe layer over which the bounce fades out");
-  s.addEnum("gi", "basis", {{.name = "fc3"}, {.name = "ambient_cube"}},
-            "directions the probes store (squall bake bakes the tier's): Far Cry 3's four vectors, or the six of the ambient cube");
+  s.addEnum("gi", "basis", {{.name = "fc3"}, {.name = "ambient_cube"}, {.name = "sh_l2"}},
+            "what the probes store (squall bake bakes the tier's): Far Cry 3's four vectors, the six of the ambient "
+            "cube, or SH L2's nine coefficients (needs gi.storage = rgba16f and 8 colour targets)");
   s.addEnum("gi", "storage", {{.name = "rgba8"}, {.name = "rgba16f"}},
             "probe texels (squall bake): 8-bit normalized irradiance, or half floats");
   s.addInt("gi", "face_size", 4, 128, "cube-map face resolution of the bake (squall bake), texels");
@@ -238,7 +253,32 @@ std::vector<Sweep> sweeps() {
            .points = {{.label = "rgba8", .sets = {"gi.storage=rgba8"}}, {.label = "rgba16f", .sets = {"gi.storage=rgba16f"}}},
            .truth = {.label = "embree"},
            .truthNote = truth,
-           .compare = SweepCompare::ProbeIrradiance}};
+           .compare = SweepCompare::ProbeIrradiance},
+          // The whole technique per pixel: placement, bake, storage, basis, the bilinear blend and
+          // the height fade against the bounce traced at each pixel's own surface.
+          {.name = "gi.basis",
+           .description = "per pixel, the indirect diffuse of the view against the bounce traced at each pixel: "
+                          "Far Cry 3's four vectors, the ambient cube and SH L2 (probes baked by the report)",
+           .baseTier = "current-gen",
+           .points = {{.label = "fc3, rgba8, half (as shipped)", .sets = {}},
+                      {.label = "fc3, rgba16f, full", .sets = {"gi.storage=rgba16f", "gi.resolution=full"}},
+                      {.label = "ambient_cube, rgba16f, full",
+                       .sets = {"gi.basis=ambient_cube", "gi.storage=rgba16f", "gi.resolution=full"}},
+                      {.label = "sh_l2, rgba16f, full (next-gen)",
+                       .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full"}}},
+           .truth = {.label = "sh_l2, rgba16f, full, 32x32 faces",
+                     .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full", "gi.face_size=32"}},
+           .truthNote = "Embree (platforms/truth, bounceReference): the sun's single bounce traced at each pixel's own "
+                        "surface about its normal, the whole scene unclipped, 256 cosine-weighted rays per pixel, "
+                        "de-normalized by the frame's sun; the truth row is the costliest configuration, measured "
+                        "against it like the points",
+           .compare = SweepCompare::Reference,
+           .passes = {"gi_denormalize", "gi"},
+           .backends = {"vulkan", "opengl"},  // the bake needs compute; on cpu it takes minutes per point
+           .product = std::string(product::kIndirectDiffuse),
+           .reference = "ray-traced sun bounce",
+           .relativeError = true,
+           .bakeProbes = true}};
 }
 
 std::unique_ptr<Technique> create(FrameContext& ctx, const Scene& scene, std::vector<std::string>& notes) {
@@ -258,6 +298,9 @@ std::unique_ptr<Technique> create(FrameContext& ctx, const Scene& scene, std::ve
     throw Error(name + ": baked with basis " + toString(file.basis) + " and storage " + toString(file.storage) +
                 "; the tier asks for " + t.getEnum("gi", "basis") + " and " + t.getEnum("gi", "storage") +
                 " (bake it with this tier)");
+  if (file.basis == Basis::ShL2 && ctx.device.caps().limits.maxColorTargets < 8)
+    throw Error(name + ": SH L2 probes need 8 colour targets; the device has " +
+                std::to_string(ctx.device.caps().limits.maxColorTargets) + " (bake with gi.basis = ambient_cube)");
   if (!ctx.sunUp) {
     notes.push_back("gi: the sun is down, so there is no sun bounce to add");
     return nullptr;

@@ -29,8 +29,9 @@ namespace squall::techniques::gi {
 namespace {
 
 constexpr uint32_t kSlots = kSectorProbes * kSectorProbes;
-constexpr uint32_t kValues = 19;  // gi_bake.comp: 6 directions x rgb, back-face solid angle
+constexpr uint32_t kValues = 28;  // gi_bake.comp: 9 values (directions or SH L2 coefficients) x rgb, back faces
 constexpr float kNear = 0.05f;
+constexpr float kBakeChunk = 16.0f;  // metres: chunkForBake (8, 16, 32, 64 m: 102, 148, 136, 134 probes/s)
 
 struct BakeUniforms {
   glm::mat4 sunViewProj;
@@ -38,10 +39,10 @@ struct BakeUniforms {
 };
 
 // gi_bake.comp's texel table: per texel of the six faces, its direction and exact solid angle,
-// the clamped-cosine weight of each stored direction times that solid angle, and the ray length
-// per unit of view depth.
+// the weight of each stored value times that solid angle (the clamped cosine toward each stored
+// direction, or SH L2's Y_k(w): the projection), and the ray length per unit of view depth.
 struct TexelEntry {
-  glm::vec4 direction, weights0, weights1;
+  glm::vec4 direction, weights0, weights1, weights2;
 };
 
 // The solid angle of the part of a cube face (at distance 1, [-1, 1]^2) below and left of (u, v):
@@ -63,6 +64,73 @@ glm::mat4 faceProjection(float farPlane) {
   return proj;
 }
 
+// The talk's "special, simpler path for scene traversal", taken to the geometry: a cube face
+// 30 m deep sees a few hundred square metres of a town whose meshes (one per material, the whole
+// town each) would otherwise be transformed and clipped six times per probe. So for the bake
+// every instance larger than a chunk is cut into world-space meshes of chunkSize x chunkSize
+// columns (a triangle goes to the column of its centroid; the chunk's bounds are its triangles'
+// own), each drawn only where a probe's reach and a face's frustum meet it. The triangles, their
+// vertices (transformed once on the host, normals by the inverse transpose as mesh.vert does) and
+// materials are the scene's; small instances (palms) are kept as they are.
+Scene chunkForBake(const Scene& scene, float chunkSize) {
+  Scene out;
+  out.materials = scene.materials;
+  out.textures = scene.textures;
+  out.boundsMin = scene.boundsMin, out.boundsMax = scene.boundsMax;
+  for (const Instance& inst : scene.instances) {
+    const Mesh& mesh = scene.meshes[inst.mesh];
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (int c = 0; c < 8; ++c) {
+      const glm::vec3 corner((c & 1) ? mesh.boundsMax.x : mesh.boundsMin.x, (c & 2) ? mesh.boundsMax.y : mesh.boundsMin.y,
+                             (c & 4) ? mesh.boundsMax.z : mesh.boundsMin.z);
+      const glm::vec3 w(inst.transform * glm::vec4(corner, 1));
+      lo = glm::min(lo, w), hi = glm::max(hi, w);
+    }
+    if (mesh.indices.empty() || std::max(hi.x - lo.x, hi.z - lo.z) <= chunkSize) {
+      out.instances.push_back({uint32_t(out.meshes.size()), inst.transform});
+      out.meshes.push_back(mesh);
+      continue;
+    }
+    const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(inst.transform)));
+    std::vector<Vertex> world(mesh.vertices.size());
+    for (size_t v = 0; v < world.size(); ++v) {
+      world[v] = mesh.vertices[v];
+      world[v].position = glm::vec3(inst.transform * glm::vec4(mesh.vertices[v].position, 1));
+      world[v].normal = normalMatrix * mesh.vertices[v].normal;
+    }
+    std::map<std::pair<int64_t, int64_t>, std::vector<uint32_t>> columns;  // column -> its triangles' first index
+    for (uint32_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+      const glm::vec3 centroid = (world[mesh.indices[t]].position + world[mesh.indices[t + 1]].position +
+                                  world[mesh.indices[t + 2]].position) / 3.0f;
+      columns[{int64_t(std::floor(centroid.x / chunkSize)), int64_t(std::floor(centroid.z / chunkSize))}].push_back(t);
+    }
+    std::vector<uint32_t> slot(world.size(), UINT32_MAX);  // source vertex -> the chunk's, reset per chunk
+    for (const auto& [column, triangles] : columns) {
+      Mesh chunk;
+      chunk.name = mesh.name + " (bake chunk)";
+      chunk.material = mesh.material;
+      chunk.boundsMin = glm::vec3(std::numeric_limits<float>::max());
+      chunk.boundsMax = glm::vec3(-std::numeric_limits<float>::max());
+      for (uint32_t t : triangles)
+        for (uint32_t k = 0; k < 3; ++k) {
+          const uint32_t v = mesh.indices[t + k];
+          if (slot[v] == UINT32_MAX) {
+            slot[v] = uint32_t(chunk.vertices.size());
+            chunk.vertices.push_back(world[v]);
+            chunk.boundsMin = glm::min(chunk.boundsMin, world[v].position);
+            chunk.boundsMax = glm::max(chunk.boundsMax, world[v].position);
+          }
+          chunk.indices.push_back(slot[v]);
+        }
+      for (uint32_t t : triangles)
+        for (uint32_t k = 0; k < 3; ++k) slot[mesh.indices[t + k]] = UINT32_MAX;
+      out.instances.push_back({uint32_t(out.meshes.size()), glm::mat4(1)});
+      out.meshes.push_back(std::move(chunk));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout& layout, const BakeSettings& settings) {
@@ -78,6 +146,8 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
   if (atlasW > device.caps().limits.maxTexture2D || settings.shadowSize > device.caps().limits.maxTexture2D)
     throw Error("bake: cube face size " + std::to_string(R) + " or shadow size " + std::to_string(settings.shadowSize) +
                 " makes a texture beyond the device's largest (" + std::to_string(device.caps().limits.maxTexture2D) + ")");
+  if (settings.basis == Basis::ShL2 && settings.storage == Storage::Rgba8)
+    throw Error("bake: SH L2 coefficients need half-float storage (gi.storage = rgba16f), not 8-bit");
   if (!device.caps().compute || !device.caps().storageBuffers)
     throw Error("bake: the device lacks compute shaders or storage buffers (the convolution runs in compute)");
 
@@ -112,7 +182,7 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
     return out;
   }
 
-  const SceneOnDevice gpu = uploadScene(device, scene);
+  const SceneOnDevice gpu = uploadScene(device, chunkForBake(scene, kBakeChunk));
   const auto lib = shaders::squall_pass_shaders();
   const rhi::Owned<rhi::Shader> meshVert = loadShader(device, lib, "gbuffer/mesh.vert");
   const rhi::Owned<rhi::Shader> probeFrag = loadShader(device, lib, "gi/gi_probe_gbuffer.frag");
@@ -187,10 +257,15 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
                               cornerArea(x + h, y + h);
         TexelEntry& e = table[f * R * R + ty * R + tx];
         e.direction = glm::vec4(w, float(dOmega));
-        float weights[6] = {};
+        float weights[9] = {};
         for (size_t k = 0; k < basis.size(); ++k) weights[k] = std::max(glm::dot(w, basis[k]), 0.0f) * float(dOmega);
+        if (settings.basis == Basis::ShL2) {
+          const std::array<float, 9> y = shL2Basis(w);
+          for (int k = 0; k < 9; ++k) weights[k] = y[k] * float(dOmega);
+        }
         e.weights0 = glm::vec4(weights[0], weights[1], weights[2], weights[3]);
-        e.weights1 = glm::vec4(weights[4], weights[5], 1.0f / glm::dot(w, kFaces[f].dir), 0);
+        e.weights1 = glm::vec4(weights[4], weights[5], weights[6], weights[7]);
+        e.weights2 = glm::vec4(weights[8], 0, 0, 1.0f / glm::dot(w, kFaces[f].dir));
       }
   }
   const rhi::Owned<rhi::Buffer> texels{device, device.createBuffer({.size = table.size() * sizeof(TexelEntry),
@@ -347,7 +422,7 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
       const uint32_t cell = (sz * kSectorProbes + k / kSectorProbes) * cx + sx * kSectorProbes + k % kSectorProbes;
       if (std::isnan(layout.probeY[cell])) continue;
       const float* r = &values[m * perSector + size_t(k) * kHours * kValues];
-      const float back = r[18] / (4 * 3.14159265358979f);  // of the whole sphere's solid angle
+      const float back = r[kValues - 1] / (4 * 3.14159265358979f);  // of the whole sphere's solid angle
       out.backFaces[cell] = back;
       if (back > 0.5f) {  // inside geometry: left out
         out.layout.probeY[cell] = std::numeric_limits<float>::quiet_NaN();
@@ -358,7 +433,9 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
         for (uint32_t d = 0; d < dirs; ++d)
           for (uint32_t c = 0; c < 3; ++c) {
             const float v = r[h * kValues + d * 3 + c];
-            out.irradiance[out.index(cell, h, d) + c] = quantize(settings.storage, std::max(v, 0.0f));
+            // Irradiance is not negative (rounding can make it so); SH coefficients may be.
+            out.irradiance[out.index(cell, h, d) + c] =
+                quantize(settings.storage, settings.basis == Basis::ShL2 && d > 0 ? v : std::max(v, 0.0f));
           }
     }
   }

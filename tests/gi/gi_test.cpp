@@ -168,6 +168,36 @@ TEST(GiHost, ConstantEnvironmentEnergyThroughEachBasis) {
 // A 64 x 64 m field at y = 0 with: a water pool, a 60-degree ramp, a slab 1 m above the ground
 // (no headroom under it; walkable on top but 1 m up: not reachable in 0.6 m steps), and the
 // camera on the field.
+// Directions spread evenly over the sphere (the Fibonacci lattice, Gonzalez 2010): a quadrature
+// of weight 4 pi / count per direction.
+std::vector<glm::vec3> fibonacciSphere(uint32_t count) {
+  std::vector<glm::vec3> w(count);
+  const double golden = 3.14159265358979 * (3 - std::sqrt(5.0));
+  for (uint32_t i = 0; i < count; ++i) {
+    const double z = 1 - (2 * i + 1.0) / count, r = std::sqrt(1 - z * z), phi = golden * i;
+    w[i] = glm::vec3(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z));
+  }
+  return w;
+}
+
+// SH L2 (shL2Basis, shL2Irradiance) rebuilds the irradiance of a radiance linear in the direction,
+// L(w) = a + b . w, exactly: E(n) = pi a + (2 pi / 3) b . n (the clamped cosine's integral against
+// 1 and against w). Projected by quadrature over 20,000 directions.
+TEST(GiHost, ShL2RebuildsTheIrradianceOfALinearRadianceExactly) {
+  const std::vector<glm::vec3> dirs = fibonacciSphere(20000);
+  const float a = 0.7f;
+  const glm::vec3 b(0.2f, -0.3f, 0.25f);
+  std::array<float, 9> c{};
+  for (const glm::vec3& w : dirs) {
+    const auto y = shL2Basis(w);
+    for (int k = 0; k < 9; ++k) c[k] += (a + glm::dot(b, w)) * y[k] * float(4 * 3.14159265358979 / dirs.size());
+  }
+  for (const glm::vec3& n : fibonacciSphere(50)) {
+    const float want = 3.14159265f * a + 2 * 3.14159265f / 3 * glm::dot(b, n);
+    EXPECT_NEAR(shL2Irradiance(c, n), want, 1e-3f * want) << "normal " << n.x << " " << n.y << " " << n.z;
+  }
+}
+
 TEST(GiHost, PlacementFollowsSlopeHeadroomWaterAndReach) {
   Material water = grey(0.1f);
   water.water = true;
@@ -353,6 +383,20 @@ TEST_P(GiTest, BakeOfALitFloorMatchesTheClosedForm) {
       }
     }
   }
+  // SH L2: the floor's radiance L = rho sin(elevation) / pi over the lower hemisphere projects to
+  // c_0 = Y_00 2 pi L and, on Y_1,-1 = 0.488603 y, c_1 = -0.488603 pi L (the integral of y over
+  // y < 0); every other coefficient integrates to 0 (odd in x or z, or 3 z^2 - 1 and x^2 - y^2
+  // whose hemisphere integrals cancel).
+  const ProbeFile f = bakeProbes(*device_, s, layoutWith({-16, -16}, {{8, 8}}, 0.5f), {.basis = Basis::ShL2, .storage = Storage::Rgba16F});
+  const uint32_t cell = 8 * kSectorProbes + 8;
+  for (uint32_t h = 0; h < kHours; ++h) {
+    const SunSky sun = sunSky(h * kHourStep, s.latitudeDegrees, s.dayOfYear);
+    const float L = sun.sunDirection.y > 0 ? rho * sun.sunDirection.y / 3.14159265f : 0.0f;
+    const float want[9] = {0.282095f * 2 * 3.14159265f * L, -0.488603f * 3.14159265f * L, 0, 0, 0, 0, 0, 0, 0};
+    for (uint32_t d = 0; d < 9; ++d)
+      for (uint32_t k = 0; k < 3; ++k)
+        EXPECT_NEAR(f.irradiance[f.index(cell, h, d) + k], want[d], 0.012f * want[0] + 2e-4f) << "sh_l2 hour " << h * 3 << " coefficient " << d;
+  }
 }
 
 TEST_P(GiTest, ProbeInsideAClosedBoxIsLeftOut) {
@@ -390,6 +434,15 @@ class GiRuntime : public GiTest {
     return s;
   }
   static bool inHole(uint32_t i, uint32_t j) { return i >= 4 && i <= 8 && j >= 4 && j <= 8; }
+  // SH L2's coefficients in the test's files: value(h) times these, so that the floor (normal up)
+  // gets value(h) x shUp(), the sum of the weights gi.h's basisWeights gives them.
+  static constexpr float kSh[9] = {2.0f, 1.0f, 0.3f, 0.2f, 0.1f, 0.1f, 0.4f, 0.1f, 0.2f};
+  static float shUp() {
+    const std::vector<float> w = basisWeights(Basis::ShL2, {0, 1, 0});
+    float e = 0;
+    for (int k = 0; k < 9; ++k) e += w[k] * kSh[k];
+    return e;
+  }
   fs::path writeProbes(const Scene& s, Basis basis, const std::function<float(uint32_t)>& value) const {
     ProbeFile f;
     f.sceneHash = geometryHash(s);
@@ -407,9 +460,10 @@ class GiRuntime : public GiTest {
     for (uint32_t c = 0; c < f.layout.probeY.size(); ++c)
       if (!std::isnan(f.layout.probeY[c]))
         for (uint32_t h = 0; h < kHours; ++h)
-          for (uint32_t d = 0; d < dirs.size(); ++d)
+          for (uint32_t d = 0; d < f.directions(); ++d)
             for (uint32_t k = 0; k < 3; ++k)  // upward directions hold value(h); the rest 0.9
-              f.irradiance[f.index(c, h, d) + k] = quantize(f.storage, dirs[d].y > 0 ? value(h) : 0.9f);
+              f.irradiance[f.index(c, h, d) + k] =
+                  quantize(f.storage, basis == Basis::ShL2 ? kSh[d] * value(h) : dirs[d].y > 0 ? value(h) : 0.9f);
     const fs::path p = scratch("runtime-" + GetParam() + ".sqgi");
     writeProbeFile(p, f);
     return p;
@@ -417,7 +471,7 @@ class GiRuntime : public GiTest {
   // The linear radiance of the frame, with the scene's probe file or without.
   conformance::Image render(Scene s, const fs::path& probes, Basis basis) const {
     s.probeFile = probes;
-    const std::string b = basis == Basis::AmbientCube ? "gi.basis=ambient_cube" : "gi.basis=fc3";
+    const std::string b = std::string("gi.basis=") + toString(basis);
     Renderer r(*device_, s,
                resolveTier(frameSchema(), "current-gen",
                            {"shadow.size=512", "lighting.resolution=full", "gi.resolution=full", "gi.storage=rgba16f", b},
@@ -446,14 +500,14 @@ class GiRuntime : public GiTest {
 };
 
 TEST_P(GiRuntime, AddsTheProbesBounceThroughWeightsHolesEdgesAndFade) {
-  for (Basis basis : {Basis::FarCry3, Basis::AmbientCube}) {
+  for (Basis basis : {Basis::FarCry3, Basis::AmbientCube, Basis::ShL2}) {
     SCOPED_TRACE(toString(basis));
     const Scene s = scene(12, 25);  // on a key: hour 4 (12:00) alone
     const auto value = [](uint32_t h) { return 0.25f + 0.125f * h; };
     const fs::path probes = writeProbes(s, basis, value);
     const conformance::Image with = render(s, probes, basis), without = render(s, {}, basis);
     const SunSky sun = sunSky(12, 25, s.dayOfYear);
-    const float e = value(4);  // FC3: 3 x 1/3 x value; ambient cube: 1 x value
+    const float e = value(4) * (basis == Basis::ShL2 ? shUp() : 1.0f);  // FC3: 3 x 1/3 x value; cube: 1 x value
     expectAdded(with, without, {5, 0, 25}, e, sun, "among probes");
     expectAdded(with, without, {13, 0, 13}, 0, sun, "inside the hole");
     expectAdded(with, without, {8.5f, 0, 13}, e, sun, "at the hole's edge (weights renormalized)");
@@ -574,7 +628,7 @@ TEST_P(GiTest, NightWrongSceneAndWrongBasis) {
     Renderer r(*device_, s, resolveTier(frameSchema(), "next-gen", {}, device_->caps()), {64, 36});
     ADD_FAILURE() << "rendered an fc3 file with the ambient cube";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("the tier asks for ambient_cube"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the tier asks for sh_l2"), std::string::npos) << e.what();
   }
 }
 
@@ -616,6 +670,75 @@ TEST_P(GiTest, StreetBakeMatchesTheEmbreeReference) {
   std::printf("street bake against Embree: mean relative error %.4f, worst %.4f (the reference's own noise %.4f)\n",
               sumRel / count, worst, noise / count);
   EXPECT_LT(sumRel / count, 0.035);
+}
+
+// The talk's better-basis question (slide 32), measured on the street's radiance (Embree, the
+// bake's model, 9:00, 12:00, 15:00, every 13th probe): the irradiance each basis rebuilds for 64
+// normals against the cosine integral of the same 4,096 radiance samples (so that what is
+// measured is the basis alone, not the samples' noise), in units of the mean irradiance. The bound
+// asserted is Ramamoorthi and Hanrahan's for SH L2 (average error under 3% for any lighting); the
+// others are printed for the README.
+TEST(GiHost, BasisRepresentationErrorOnTheStreet) {
+  const Scene s = street();
+  const ProbeLayout layout = streetProbes();
+  const truth::SceneTracer tracer(s);
+  const std::vector<glm::vec3> samples = fibonacciSphere(4096), normals = fibonacciSphere(64);
+  const float dw = float(4 * 3.14159265358979 / samples.size());
+  struct Sums {
+    double all = 0, horizontal = 0;
+    size_t n = 0, nh = 0;
+  };
+  Sums fc3, cube, sh;
+  double meanE = 0;
+  size_t count = 0;
+  for (uint32_t h : {3u, 4u, 5u}) {
+    const SunSky sun = sunSky(h * kHourStep, s.latitudeDegrees, s.dayOfYear);
+    for (uint32_t cell = 0; cell < layout.probeY.size(); cell += 13) {
+      if (std::isnan(layout.probeY[cell])) continue;
+      const glm::vec3 p((cell % kSectorProbes + 0.5f) * kCellSize, layout.probeY[cell], (cell / kSectorProbes + 0.5f) * kCellSize);
+      std::vector<float> L(samples.size());  // the channels' sum
+      truth::parallelFor(samples.size(), [&](size_t i) {
+        const glm::vec3 r = truth::sunBounceRadiance(tracer, p, samples[i], sun.sunDirection, 30);
+        L[i] = r.x + r.y + r.z;
+      });
+      auto irradiance = [&](glm::vec3 n) {
+        double e = 0;
+        for (size_t i = 0; i < samples.size(); ++i) e += L[i] * std::max(glm::dot(samples[i], n), 0.0f) * dw;
+        return e;
+      };
+      std::array<float, 9> c{};
+      for (size_t i = 0; i < samples.size(); ++i) {
+        const auto y = shL2Basis(samples[i]);
+        for (int k = 0; k < 9; ++k) c[k] += L[i] * y[k] * dw;
+      }
+      std::vector<double> stored[2];
+      for (int b = 0; b < 2; ++b)
+        for (const glm::vec3& d : basisDirections(b ? Basis::AmbientCube : Basis::FarCry3)) stored[b].push_back(irradiance(d));
+      for (const glm::vec3& n : normals) {
+        const double want = irradiance(n);
+        double got[3] = {0, 0, shL2Irradiance(c, n)};
+        for (int b = 0; b < 2; ++b) {
+          const std::vector<float> w = basisWeights(b ? Basis::AmbientCube : Basis::FarCry3, n);
+          for (size_t k = 0; k < w.size(); ++k) got[b] += w[k] * stored[b][k];
+        }
+        Sums* sums[3] = {&fc3, &cube, &sh};
+        const bool side = std::abs(n.y) < 0.5f;
+        for (int b = 0; b < 3; ++b) {
+          sums[b]->all += std::abs(got[b] - want), ++sums[b]->n;
+          if (side) sums[b]->horizontal += std::abs(got[b] - want), ++sums[b]->nh;
+        }
+        meanE += want, ++count;
+      }
+    }
+  }
+  meanE /= double(count);
+  auto rel = [&](double sum, size_t n) { return sum / double(n) / meanE; };
+  std::printf("basis representation error on the street (mean |E_basis - E| / mean E; normals within 30 degrees of "
+              "horizontal): fc3 %.4f (%.4f), ambient cube %.4f (%.4f), SH L2 %.4f (%.4f)\n",
+              rel(fc3.all, fc3.n), rel(fc3.horizontal, fc3.nh), rel(cube.all, cube.n), rel(cube.horizontal, cube.nh),
+              rel(sh.all, sh.n), rel(sh.horizontal, sh.nh));
+  EXPECT_LT(rel(sh.all, sh.n), 0.03);
+  EXPECT_GT(meanE, 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, GiTest, ::testing::ValuesIn(builtinBackends()),

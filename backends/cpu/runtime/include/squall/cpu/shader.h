@@ -20,6 +20,7 @@
 // GLM's inline functions disagree on the ABI and corrupt the stack (found by ASan).
 #include <glm/glm.hpp>
 
+#include <squall/cpu/fastmath.h>
 #include <squall/rhi/reflection.h>
 #include <squall/rhi/types.h>
 
@@ -239,6 +240,8 @@ struct FragmentInvocation {
   float gl_FragDepth = 0;
   bool gl_HelperInvocation = false;
   int32_t gl_PrimitiveID = 0;
+  // Set by `discard` in the entry point, which then returns (see Discard).
+  bool gl_SquallDiscarded = false;
   // Derivatives across the invocation's 2x2 quad (fine: per row / per column of the quad).
   template <class T>
   static T dFdx(const T& v);
@@ -258,7 +261,10 @@ struct FragmentInvocation {
   static T dFdyCoarse(const T& v) { return dFdy(v); }
 };
 
-// `discard`: ends the fragment invocation (thrown, caught by the rasterizer).
+// `discard`: ends the fragment invocation. In main it sets gl_SquallDiscarded and returns; in a
+// function main calls it throws Discard, which the rasterizer catches (unwinding costs about a
+// microsecond and a half a fragment: thrown from main, it was 70% of a pass that discards a
+// quarter of its pixels).
 struct Discard {};
 
 struct GeometryInvocation {
@@ -373,31 +379,11 @@ T atomicMax(T& mem, T v) {
   return old;
 }
 // sin and cos inline, without a call into libm per component (a shader calls them per pixel:
-// an SAO-style pass spends more time in libm's sinf than in its texture taps). Cody-Waite
-// reduction by pi/2 in double (pi/2 in three parts, the first two of 12 bits, so k * part is
-// exact for every |x| < 2^40: spiral-tap shaders feed hashes of the pixel's coordinates), then
-// Cephes' minimax polynomials on [-pi/4, pi/4] in float: absolute error below 1e-6 (measured
-// by the runtime's test; Vulkan allows 2^-11). Larger arguments and NaN go to libm.
-inline void sinCos(float x, float& s, float& c) {
-  const double d = x;
-  if (!(std::abs(d) < 1099511627776.0)) {
-    s = std::sin(x);
-    c = std::cos(x);
-    return;
-  }
-  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding and subtracting it rounds to integer
-  const double k = (d * 0.63661977236758134308 + kRound) - kRound;
-  const float r = float(((d - k * 1.5703125) - k * 4.837512969970703125e-4) - k * 7.549789954891882e-08);
-  const float r2 = r * r;
-  const float ps = r + r * r2 * (-1.6666654611e-1f + r2 * (8.3321608736e-3f + r2 * -1.9515295891e-4f));
-  const float pc =
-      1.0f - 0.5f * r2 + r2 * r2 * (4.166664568298827e-2f + r2 * (-1.388731625493765e-3f + r2 * 2.443315711809948e-5f));
-  const int q = int(int64_t(k) & 3);
-  s = (q & 1) ? pc : ps;
-  c = (q & 1) ? ps : pc;
-  if (q & 2) s = -s;
-  if ((q + 1) & 2) c = -c;
-}
+// an SAO-style pass spends more time in libm's sinf than in its texture taps): fastmath.h's
+// lane-wide sinCos at one lane, so that scalar and lane-wide invocations give the same bits
+// (Cody-Waite reduction in double, Cephes' polynomials; absolute error below 2e-7, measured by
+// the runtime's tests; Vulkan allows 2^-11). Arguments beyond 2^40 and NaN go to libm.
+inline void sinCos(float x, float& s, float& c) { lanes::scalar::sinCos(x, s, c); }
 
 inline float sin(float x) {
   float s, c;
@@ -419,6 +405,39 @@ template <length_t L, qualifier Q>
 vec<L, float, Q> cos(const vec<L, float, Q>& v) {
   vec<L, float, Q> r;
   for (length_t i = 0; i < L; ++i) r[i] = cos(v[i]);
+  return r;
+}
+
+// exp, exp2, log, log2, pow and atan (one and two arguments): fastmath.h's polynomials at one
+// lane (errors against libm stated and tested there), so that a lane-wide invocation computes
+// the bits a scalar one does. sqrt and inversesqrt stay GLM's (correctly rounded sqrt, and
+// 1 / sqrt: the same bits as fastmath.h's).
+#define SQUALL_GLSL_UNARY(name)                                         \
+  inline float name(float x) { return lanes::scalar::name(x); }        \
+  template <length_t L, qualifier Q>                                    \
+  vec<L, float, Q> name(const vec<L, float, Q>& v) {                    \
+    vec<L, float, Q> r;                                                 \
+    for (length_t i = 0; i < L; ++i) r[i] = lanes::scalar::name(v[i]);  \
+    return r;                                                           \
+  }
+SQUALL_GLSL_UNARY(exp)
+SQUALL_GLSL_UNARY(exp2)
+SQUALL_GLSL_UNARY(log)
+SQUALL_GLSL_UNARY(log2)
+SQUALL_GLSL_UNARY(atan)
+#undef SQUALL_GLSL_UNARY
+inline float pow(float x, float y) { return lanes::scalar::pow(x, y); }
+template <length_t L, qualifier Q>
+vec<L, float, Q> pow(const vec<L, float, Q>& x, const vec<L, float, Q>& y) {
+  vec<L, float, Q> r;
+  for (length_t i = 0; i < L; ++i) r[i] = lanes::scalar::pow(x[i], y[i]);
+  return r;
+}
+inline float atan(float y, float x) { return lanes::scalar::atan2(y, x); }
+template <length_t L, qualifier Q>
+vec<L, float, Q> atan(const vec<L, float, Q>& y, const vec<L, float, Q>& x) {
+  vec<L, float, Q> r;
+  for (length_t i = 0; i < L; ++i) r[i] = lanes::scalar::atan2(y[i], x[i]);
   return r;
 }
 
