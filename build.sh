@@ -180,7 +180,7 @@ case "$mode" in
     # (label frame) are left out here: each takes minutes under TSan on two cores; TSan sees
     # whole frames through `squall render` on cpu instead, a small frame and two rain frames
     # (tests/cli, labels cli and cpu). squall_amber_tests: the Amber scripts on cpu (label cpu;
-    # skipped but for those without shaders until issue #18).
+    # their shaders compiled at run time into the build tree's cache by amber.cpu.precompile).
     stage tsan-build build build-tsan -DSQUALL_SANITIZE=thread -DSQUALL_CPU=ON -DSQUALL_VULKAN=OFF -DSQUALL_OPENGL=OFF \
       -DSQUALL_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
       -- squall_conformance_tests squall_device_tests squall_cpu_tests squall_rain_tests squall_amber_tests squall
