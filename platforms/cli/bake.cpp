@@ -120,15 +120,15 @@ int bake(const BakeArgs& a) {
 }
 
 gi::ProbeFile bakeFile(const BakeArgs& a, const techniques::Scene& scene) {
-  gi::BakeSettings settings;
-  parseShard(a.shard, settings.shard, settings.shards);
-  settings.farPlane = float(a.farPlane);
-  settings.shadowSize = a.shadowSize;
+  uint32_t shard = 0, shards = 1;
+  parseShard(a.shard, shard, shards);
   const auto device = makeDevice(a.backend, a.platform, a.validation);
   const techniques::ResolvedTier tier = techniques::resolveTier(techniques::frameSchema(), a.tier, a.sets, device->caps());
-  settings.faceSize = a.faceSize ? a.faceSize : uint32_t(tier.getInt("gi", "face_size"));
-  settings.basis = gi::basisNamed(tier.getEnum("gi", "basis"));
-  settings.storage = tier.getEnum("gi", "storage") == "rgba16f" ? gi::Storage::Rgba16F : gi::Storage::Rgba8;
+  gi::BakeSettings settings = gi::bakeSettings(tier);
+  settings.shard = shard, settings.shards = shards;
+  settings.farPlane = float(a.farPlane);
+  settings.shadowSize = a.shadowSize;
+  if (a.faceSize) settings.faceSize = a.faceSize;
 
   const auto t0 = std::chrono::steady_clock::now();
   const gi::ProbeLayout layout = gi::placeProbes(scene, {});

@@ -76,16 +76,6 @@ ProbeSweepTruth probeTruth(const techniques::Scene& scene, gi::Basis basis) {
   return t;
 }
 
-namespace {
-gi::BakeSettings bakeSettings(const techniques::ResolvedTier& tier) {
-  gi::BakeSettings settings;
-  settings.faceSize = uint32_t(tier.getInt("gi", "face_size"));
-  settings.basis = gi::basisNamed(tier.getEnum("gi", "basis"));
-  settings.storage = tier.getEnum("gi", "storage") == "rgba16f" ? gi::Storage::Rgba16F : gi::Storage::Rgba8;
-  return settings;
-}
-}  // namespace
-
 double bakeAroundCamera(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
                         const std::filesystem::path& file) {
   gi::ProbeLayout l = gi::placeProbes(scene, {});
@@ -96,13 +86,13 @@ double bakeAroundCamera(rhi::Device& device, const techniques::Scene& scene, con
     if (std::abs(i - sx) > 2 || std::abs(j - sz) > 2) l.probeY[k] = std::numeric_limits<float>::quiet_NaN();
   }
   const auto t0 = std::chrono::steady_clock::now();
-  gi::writeProbeFile(file, gi::bakeProbes(device, scene, l, bakeSettings(tier)));
+  gi::writeProbeFile(file, gi::bakeProbes(device, scene, l, gi::bakeSettings(tier)));
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 json probePoint(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
                 const ProbeSweepTruth& t) {
-  const gi::BakeSettings settings = bakeSettings(tier);
+  const gi::BakeSettings settings = gi::bakeSettings(tier);
   const auto t0 = std::chrono::steady_clock::now();
   const gi::ProbeFile f = gi::bakeProbes(device, scene, t.layout, settings);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -216,6 +216,18 @@ class Gi final : public Technique {
   uint64_t resident_ = 0;
 };
 
+}  // namespace
+
+BakeSettings bakeSettings(const ResolvedTier& tier) {
+  BakeSettings settings;
+  settings.faceSize = uint32_t(tier.getInt("gi", "face_size"));
+  settings.basis = basisNamed(tier.getEnum("gi", "basis"));
+  settings.storage = tier.getEnum("gi", "storage") == "rgba16f" ? Storage::Rgba16F : Storage::Rgba8;
+  return settings;
+}
+
+namespace {
+
 void declareKeys(TierSchema& s) {
   s.addEnum("gi", "method", {{.name = "probes"}, {.name = "off"}},
             "probes: the baked sun bounce of the scene's probe file (squall bake), added to the sky ambient; off: none");

@@ -12,6 +12,7 @@
 
 #include <squall/rhi/device.h>
 #include <squall/techniques/scene.h>
+#include <squall/techniques/tiers.h>
 
 #include <array>
 #include <cstdint>
@@ -110,6 +111,8 @@ struct BakeSettings {
   // Called after each sector with probes done, probes in all (a progress bar).
   std::function<void(uint64_t done, uint64_t total)> progress;
 };
+// What a tier asks the bake for: its gi.basis, gi.storage and gi.face_size, the rest as above.
+BakeSettings bakeSettings(const ResolvedTier& tier);
 
 // What a bake produces, and the file's contents (writeProbeFile / readProbeFile).
 struct ProbeFile {
