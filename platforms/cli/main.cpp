@@ -82,11 +82,11 @@ int main(int argc, char** argv) {
   report->add_option("--out", rep.out, "Folder for report.json, the plots and index.html")->required();
 
   squall::cli::BakeArgs bk;
-  auto* bake = app.add_subcommand("bake", "Bake the GI probes of a scene (the sun's bounce at 8 hours), or merge shards");
+  auto* bake = app.add_subcommand("bake", "Bake the GI probes of a scene (the sun's bounce at 8 hours, and the sky's light where the tier says gi.sky = probes), or merge shards");
   bake->add_option("--backend", bk.backend, "vulkan, opengl, cpu (default: the first that runs here)");
   bake->add_option("--platform", bk.platform, "The context platform of backends that have a choice");
   bake->add_option("--scene", bk.scene, "A scene file (.toml) or a glTF (default: the built-in town)");
-  bake->add_option("--tier", bk.tier, "The tier whose gi.basis and gi.storage are baked")->capture_default_str();
+  bake->add_option("--tier", bk.tier, "The tier whose gi.basis, gi.storage and gi.sky are baked")->capture_default_str();
   bake->add_option("--out", bk.out, "The probe file to write")->required();
   bake->add_option("--shard", bk.shard, "Bake only shard i of N (sectors whose index % N == i)")->capture_default_str();
   bake->add_option("--face-size", bk.faceSize, "Cube-map face resolution (texels; default: the tier's gi.face_size)");

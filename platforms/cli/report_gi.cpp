@@ -125,7 +125,7 @@ json probePoint(rhi::Device& device, const techniques::Scene& scene, const techn
   return {{"cost_ms", probes ? ms / double(probes) : 0},
           {"cost_is", "bake wall time per probe (8 hours)"},
           {"frame_ms", ms},
-          {"bytes", uint64_t(gi::kHours) * 3 * ((dirs + 3) / 4) * texelBytes + 4},
+          {"bytes", uint64_t(f.slots()) * 3 * ((dirs + 3) / 4) * texelBytes + 4},
           {"bytes_are", "per probe in the file and on the device"},
           {"probes", probes},
           {"compared", e.size()},

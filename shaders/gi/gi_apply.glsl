@@ -2,8 +2,10 @@
 // the resident window's de-normalized probes around it, bilinear (hardware filtering of the
 // premultiplied values, divided by the filtered presence: the probes present, weights
 // renormalized, missing ones skipped), the basis evaluated for the pixel's normal, faded out
-// with height above the probe layer. Output: the bounce irradiance / pi ("indirect_diffuse"),
-// which the lighting adds to the sky ambient. At half resolution pixel p reads G-buffer texel 2p,
+// with height above the probe layer. Output ("indirect_diffuse"): rgb the irradiance / pi, which
+// the lighting adds to the sky ambient; a the share of the lighting's analytic sky ambient it
+// replaces: 0 for probes of the sun's bounce alone, the fade for probes that hold the sky's light
+// too (gi.sky = probes), so that above the probe layer the analytic sky takes over again. At half resolution pixel p reads G-buffer texel 2p,
 // as the lighting does. The includer defines GI_DIRECTIONS (4 or 6); the textures are
 // gi_denormalize's targets, colour-major (gi_denormalize.glsl).
 #include "frame_common.glsl"
@@ -74,5 +76,5 @@ void main() {
                 dot(w, textureLod(giValues2, p, 0.0))) + e45;
   float fade = 1.0 - clamp((world.y - presence.y / presence.x) / gi.hours.w, 0.0, 1.0);
   // SH L2's rebuilt irradiance can ring below 0 where the light is one-sided; none is negative.
-  outIndirect = vec4(max(e, vec3(0.0)) / presence.x * (fade / kPi), 1.0);
+  outIndirect = vec4(max(e, vec3(0.0)) / presence.x * (fade / kPi), gi.params.y > 0.5 ? fade : 0.0);
 }

@@ -5,7 +5,7 @@
 layout(set = 1, binding = GI_UNIFORMS_BINDING, std140) uniform GiUniforms {
   vec4 window;  // x, z: world corner of the resident window; y: 1 / cell size; w: probes per side
   vec4 hours;   // x: layer of the hour before, y: of the hour after, z: blend, w: fade height (m)
-  vec4 params;  // x: G-buffer texels per pixel (1 or 2), y: basis (0 fc3, 1 ambient cube), z: T, w: directions
+  vec4 params;  // x: G-buffer texels per pixel (1 or 2), y: 1 when the probes hold the sky's light, z: T, w: directions
   vec4 basis[6];
 } gi;
 #endif

@@ -13,8 +13,8 @@ layout(set = 1, binding = 1) uniform sampler2D gbufferNormal;
 layout(set = 1, binding = 2) uniform sampler2D gbufferDepth;
 layout(set = 1, binding = 3) uniform sampler2DArrayShadow shadowMap;
 // The products "ambient_occlusion" (r: the sky's visibility) and "indirect_diffuse" (rgb: the
-// sun's bounce irradiance / pi, added to the sky ambient); read only when pc.inputs says the
-// frame has them.
+// bounce irradiance / pi, added to the sky ambient; a: the share of the analytic sky ambient it
+// replaces with its own sky light); read only when pc.inputs says the frame has them.
 layout(set = 1, binding = 4) uniform sampler2D ambientOcclusion;
 layout(set = 1, binding = 5) uniform sampler2D indirectDiffuse;
 // The product "sky_visibility" (r: the sky's visibility at large scale, World AO), full
@@ -77,10 +77,15 @@ void main() {
   float skyView = 0.5 + 0.5 * n.y;
   vec3 ambient = frame.skyAmbient.rgb * kPi * (skyView + 0.2 * (1.0 - skyView) * albedo);
   // World AO darkens the sky's light only (the talk, slide 43: the GI's baked bounce already
-  // holds that frequency); the GI's sun bounce (irradiance / pi) adds to it (it holds no sky
-  // light itself); SAO multiplies the sum of the ambient terms.
+  // holds that frequency); the GI's sun bounce (irradiance / pi) adds to it (as shipped, it holds
+  // no sky light itself); SAO multiplies the sum of the ambient terms.
   if (pc.inputs.w > 0.5) ambient *= textureLod(skyVisibility, uv, 0.0).r;
-  if (pc.inputs.z > 0.5) ambient += textureLod(indirectDiffuse, uv, 0.0).rgb * kPi;
+  // The indirect diffuse's alpha is the share of this analytic sky ambient it replaces (its own
+  // sky light, gi.sky = probes; 0 for the sun's bounce alone).
+  if (pc.inputs.z > 0.5) {
+    vec4 indirect = textureLod(indirectDiffuse, uv, 0.0);
+    ambient = ambient * (1.0 - indirect.a) + indirect.rgb * kPi;
+  }
   if (pc.inputs.y > 0.5) ambient *= textureLod(ambientOcclusion, uv, 0.0).r;
   radiance += (1.0 - metallic) * albedo / kPi * ambient;
   vec4 c0 = vec4(-1.0, -0.0275, -0.572, 0.022), c1 = vec4(1.0, 0.0425, 1.04, -0.04);

@@ -7,8 +7,9 @@
 // filtered bilinearly and the basis evaluated), producing "indirect_diffuse".
 //
 // Reads "gbuffer.normal", "scene.depth"; produces "indirect_diffuse". Not made when the tier
-// says gi.method = off, when the scene has no probe file, or when the sun is down (the probes
-// hold the sun's bounce: there is none).
+// says gi.method = off, when the scene has no probe file, or when the sun is down and the probes
+// hold the sun's bounce alone (there is none; probes with the sky's light, gi.sky = probes,
+// still give that).
 #include <squall/techniques/gi.h>
 #include <squall/techniques/technique.h>
 
@@ -66,7 +67,7 @@ class Gi final : public Technique {
                                            .format = format,
                                            .width = kWindowProbes * 3 * texelsPerColour_,
                                            .height = kWindowProbes,
-                                           .layers = kHours,
+                                           .layers = file_.slots(),
                                            .name = "gi.probes"})};
     heights_ = {device, device.createTexture({.format = rhi::Format::R32F,
                                               .width = kWindowProbes,
@@ -89,8 +90,8 @@ class Gi final : public Technique {
     uniforms_.window = glm::vec4(l.origin.x + cornerX * kSectorSize, 1.0f / kCellSize, l.origin.z + cornerZ * kSectorSize,
                                  float(kWindowProbes));
     uniforms_.hours = glm::vec4(float(h0), float(h1), t - base, fadeHeight_);
-    uniforms_.params = glm::vec4(half_ ? 2.0f : 1.0f, file_.basis == Basis::AmbientCube ? 1.0f : 0.0f,
-                                 float(texelsPerColour_), float(file_.directions()));
+    uniforms_.params = glm::vec4(half_ ? 2.0f : 1.0f, file_.sky ? 1.0f : 0.0f, float(texelsPerColour_),
+                                 float(file_.directions()));
   }
 
   void addPasses(Phase phase, FrameGraph& graph, FrameResources& resources) override {
@@ -149,12 +150,13 @@ class Gi final : public Technique {
   }
 
   std::vector<PlannedPass> passes() const override { return {{Phase::Screen, "gi_denormalize"}, {Phase::Screen, "gi"}}; }
-  // The resident window's probe data (8 hours) and heights, its de-normalized textures, and the
-  // result (indirect_diffuse, RGBA16F).
+  // The resident window's probe data (8 hours, and the sky's 2 slots with gi.sky = probes) and
+  // heights, its de-normalized textures, and the result (indirect_diffuse, RGBA16F).
   uint64_t bytes() const override {
     const uint64_t texel = file_.storage == Storage::Rgba8 ? 4 : 8;
     const uint64_t result = result_ ? uint64_t(ctx_.device.desc(result_).width) * ctx_.device.desc(result_).height * 8 : 0;
-    return uint64_t(kWindowProbes) * kWindowProbes * (kHours * 3 * texelsPerColour_ * texel + 4 + window_.size() * 8) + result;
+    return uint64_t(kWindowProbes) * kWindowProbes * (file_.slots() * 3 * texelsPerColour_ * texel + 4 + window_.size() * 8) +
+           result;
   }
   rhi::Texture keptProduct(std::string_view name) const override {
     return name == product::kIndirectDiffuse ? result_.get() : rhi::Texture{};
@@ -170,7 +172,8 @@ class Gi final : public Technique {
     const ProbeLayout& l = file_.layout;
     const uint32_t T = texelsPerColour_, dirs = file_.directions(), width = kWindowProbes * 3 * T;
     const bool bytes8 = file_.storage == Storage::Rgba8;
-    std::vector<uint8_t> data(size_t(width) * kWindowProbes * kHours * (bytes8 ? 4 : 8), 0);
+    const uint32_t slots = file_.slots();
+    std::vector<uint8_t> data(size_t(width) * kWindowProbes * slots * (bytes8 ? 4 : 8), 0);
     std::vector<float> heights(size_t(kWindowProbes) * kWindowProbes, kNoProbe);
     resident_ = 0;
     for (uint32_t j = 0; j < kWindowProbes; ++j)
@@ -182,7 +185,7 @@ class Gi final : public Technique {
         if (std::isnan(y)) continue;
         heights[size_t(j) * kWindowProbes + i] = y;
         ++resident_;
-        for (uint32_t h = 0; h < kHours; ++h)
+        for (uint32_t h = 0; h < slots; ++h)
           for (uint32_t c = 0; c < 3; ++c)  // B, G, R
             for (uint32_t d = 0; d < dirs; ++d) {
               const float v = file_.irradiance[file_.index(cell, h, d) + (2 - c)];
@@ -195,7 +198,7 @@ class Gi final : public Technique {
               }
             }
       }
-    ctx_.device.writeTexture(data_, std::as_bytes(std::span(data)), {.layerCount = kHours});
+    ctx_.device.writeTexture(data_, std::as_bytes(std::span(data)), {.layerCount = slots});
     ctx_.device.writeTexture(heights_, std::as_bytes(std::span(heights)));
     cornerX_ = cornerX, cornerZ_ = cornerZ, uploaded_ = true;
   }
@@ -223,6 +226,8 @@ BakeSettings bakeSettings(const ResolvedTier& tier) {
   settings.faceSize = uint32_t(tier.getInt("gi", "face_size"));
   settings.basis = basisNamed(tier.getEnum("gi", "basis"));
   settings.storage = tier.getEnum("gi", "storage") == "rgba16f" ? Storage::Rgba16F : Storage::Rgba8;
+  settings.sky = tier.getEnum("gi", "sky") == "probes";
+  settings.bounces = uint32_t(tier.getInt("gi", "bounces"));
   return settings;
 }
 
@@ -240,6 +245,13 @@ void declareKeys(TierSchema& s) {
   s.addEnum("gi", "storage", {{.name = "rgba8"}, {.name = "rgba16f"}},
             "probe texels (squall bake): 8-bit normalized irradiance, or half floats");
   s.addInt("gi", "face_size", 4, 128, "cube-map face resolution of the bake (squall bake), texels");
+  s.addEnum("gi", "sky", {{.name = "analytic"}, {.name = "probes"}},
+            "the sky's diffuse light: analytic, the lighting's unoccluded dome (the probes hold the sun's bounce "
+            "alone, as shipped), or probes: baked into them too (squall bake; needs gi.storage = rgba16f), the sky "
+            "seen from each probe and its first bounce, so streets and walls get the sky they see");
+  s.addInt("gi", "bounces", 1, 2,
+           "bounces of the sun's light in the probes (squall bake): 1 as shipped, 2 adds what the probe sees lit by its "
+           "own first bounce");
 }
 
 // The bake's trade-offs against the Embree reference of the sun's bounce (SweepCompare::
@@ -306,14 +318,17 @@ std::unique_ptr<Technique> create(FrameContext& ctx, const Scene& scene, std::ve
                 std::to_string(scene.dayOfYear));
   if (file.shards != 1) throw Error(name + ": shard " + std::to_string(file.shard) + " of " + std::to_string(file.shards) +
                                     " (merge the shards first: squall bake --merge)");
-  if (t.getEnum("gi", "basis") != toString(file.basis) || t.getEnum("gi", "storage") != toString(file.storage))
-    throw Error(name + ": baked with basis " + toString(file.basis) + " and storage " + toString(file.storage) +
-                "; the tier asks for " + t.getEnum("gi", "basis") + " and " + t.getEnum("gi", "storage") +
-                " (bake it with this tier)");
+  const char* fileSky = file.sky ? "probes" : "analytic";
+  if (t.getEnum("gi", "basis") != toString(file.basis) || t.getEnum("gi", "storage") != toString(file.storage) ||
+      t.getEnum("gi", "sky") != fileSky || t.getInt("gi", "bounces") != int64_t(file.bounces))
+    throw Error(name + ": baked with basis " + toString(file.basis) + ", storage " + toString(file.storage) + ", sky " +
+                fileSky + " and " + std::to_string(file.bounces) + " bounces; the tier asks for " + t.getEnum("gi", "basis") +
+                ", " + t.getEnum("gi", "storage") + ", " + t.getEnum("gi", "sky") + " and " +
+                std::to_string(t.getInt("gi", "bounces")) + " (bake it with this tier)");
   if (file.basis == Basis::ShL2 && ctx.device.caps().limits.maxColorTargets < 8)
     throw Error(name + ": SH L2 probes need 8 colour targets; the device has " +
                 std::to_string(ctx.device.caps().limits.maxColorTargets) + " (bake with gi.basis = ambient_cube)");
-  if (!ctx.sunUp) {
+  if (!ctx.sunUp && !file.sky) {
     notes.push_back("gi: the sun is down, so there is no sun bounce to add");
     return nullptr;
   }

@@ -7,7 +7,10 @@
 //      (the talk: "one, big in size and resolution cascade per sector", shared by its probes),
 //      and lights and convolves every probe's cube map on the device (shaders/gi/gi_bake.comp)
 //      into a results buffer that stays on the device until the bake ends ("keep all the data
-//      on the GPU until you need to save").
+//      on the GPU until you need to save");
+//      With settings.bounces = 2 (next-gen) a second dispatch per hour adds the second bounce;
+//   3. with settings.sky (next-gen), two more dispatches for the sky's light, the same at every
+//      hour (per unit radiance of the sky's horizon and zenith colours).
 #include <squall/shaders.h>
 #include <squall/techniques/gi.h>
 #include <squall/techniques/sky.h>
@@ -36,6 +39,7 @@ constexpr float kBakeChunk = 16.0f;  // metres: chunkForBake (8, 16, 32, 64 m: 1
 struct BakeUniforms {
   glm::mat4 sunViewProj;
   glm::vec4 sunDirection, params, depth;
+  glm::vec4 basis[6];  // the stored directions; params.w the basis (gi_bake.comp's basisWeight)
 };
 
 // gi_bake.comp's texel table: per texel of the six faces, its direction and exact solid angle,
@@ -148,6 +152,10 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
                 " makes a texture beyond the device's largest (" + std::to_string(device.caps().limits.maxTexture2D) + ")");
   if (settings.basis == Basis::ShL2 && settings.storage == Storage::Rgba8)
     throw Error("bake: SH L2 coefficients need half-float storage (gi.storage = rgba16f), not 8-bit");
+  if (settings.bounces < 1 || settings.bounces > 2)
+    throw Error("bake: " + std::to_string(settings.bounces) + " bounces (gi.bounces is 1 or 2)");
+  if (settings.sky && settings.storage == Storage::Rgba8)
+    throw Error("bake: the sky's light (gi.sky = probes) is HDR and needs half-float storage (gi.storage = rgba16f), not 8-bit");
   if (!device.caps().compute || !device.caps().storageBuffers)
     throw Error("bake: the device lacks compute shaders or storage buffers (the convolution runs in compute)");
 
@@ -157,14 +165,16 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
   out.dayOfYear = scene.dayOfYear;
   out.basis = settings.basis;
   out.storage = settings.storage;
+  out.sky = settings.sky;
+  out.bounces = settings.bounces;
   out.shard = settings.shard, out.shards = settings.shards;
   out.layout = layout;
   const uint32_t sectors = layout.sectorsX * layout.sectorsZ, cx = layout.cellsX();
   const size_t cells = size_t(cx) * layout.cellsZ();
-  const uint32_t dirs = out.directions();
+  const uint32_t dirs = out.directions(), slots = out.slots();
   out.sectorPresent.assign(sectors, 0);
   out.backFaces.assign(cells, 0.0f);
-  out.irradiance.assign(cells * kHours * dirs * 3, 0.0f);
+  out.irradiance.assign(cells * slots * dirs * 3, 0.0f);
 
   // This shard's sectors, and how many probes they hold.
   std::vector<uint32_t> mine;
@@ -228,7 +238,7 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
                                                                        .compare = true,
                                                                        .compareOp = rhi::CompareOp::LessEqual,
                                                                        .name = "gi bake shadow compare"})};
-  const uint64_t perSector = uint64_t(kSlots) * kHours * kValues;
+  const uint64_t perSector = uint64_t(kSlots) * slots * kValues;
   const rhi::Owned<rhi::Buffer> results{
       device, device.createBuffer({.size = perSector * mine.size() * sizeof(float),
                                    .usage = rhi::kBufferStorage,
@@ -244,6 +254,7 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
   BakeUniforms u{};
   u.depth = glm::vec4(kNear, settings.farPlane, 0, 0);
   const auto basis = basisDirections(settings.basis);
+  for (size_t k = 0; k < basis.size(); ++k) u.basis[k] = glm::vec4(basis[k], 0);
   std::vector<TexelEntry> table(6 * R * R);
   for (uint32_t f = 0; f < 6; ++f) {
     const glm::mat4 inv = glm::inverse(proj * glm::lookAt(glm::vec3(0), kFaces[f].dir, kFaces[f].up));
@@ -353,12 +364,28 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
     // Hours with the sun down hold 0 (the buffer was cleared) and dispatch nothing, but for one
     // pass that counts the back faces when no hour has the sun up.
     bool counted = false;
+    // gi_bake.comp over the sector's probes for one slot (push constants: gi_bake.comp's BakeConstants).
+    const auto convolvePass = [&](const char* name, glm::uvec4 slot) {
+      cmd.beginPass(name);
+      cmd.setPipeline(convolve);
+      cmd.setUniforms("BakeUniforms", u);
+      cmd.bindTexture("probeAlbedo", albedo, point);
+      cmd.bindTexture("probeNormal", normal, point);
+      cmd.bindTexture("probeDepth", atlasDepth, point);
+      cmd.bindTexture("sunShadow", shadow, compare);
+      cmd.bindBuffer("Probes", probeBuffers.back());
+      cmd.bindBuffer("Results", results);
+      cmd.bindBuffer("Texels", texels);
+      cmd.pushConstants(slot);
+      cmd.dispatch(kSlots);
+      cmd.endPass();
+    };
     for (uint32_t h = 0; h < kHours; ++h) {
       const SunSky& sun = suns[h];
       const bool up = sun.sunDirection.y > 0;
       if (!up && (counted || h + 1 < kHours)) continue;
       u.sunDirection = glm::vec4(sun.sunDirection, up ? 1.0f : 0.0f);
-      u.params = glm::vec4(float(R), float(dirs), 1.5f * 2 * radius / float(settings.shadowSize), 0);
+      u.params = glm::vec4(float(R), float(dirs), 1.5f * 2 * radius / float(settings.shadowSize), float(settings.basis));
       const glm::vec3 l = up ? sun.sunDirection : glm::vec3(0, 1, 0);
       const glm::vec3 upv = std::abs(l.y) > 0.99f ? glm::vec3(0, 0, -1) : glm::vec3(0, 1, 0);
       const glm::mat4 view = glm::lookAt(centre + l * (2 * radius), centre, upv);
@@ -374,22 +401,15 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
         }
       }
       cmd.endRenderPass();
-      cmd.beginPass("gi_bake_convolve");
-      cmd.setPipeline(convolve);
-      cmd.setUniforms("BakeUniforms", u);
-      cmd.bindTexture("probeAlbedo", albedo, point);
-      cmd.bindTexture("probeNormal", normal, point);
-      cmd.bindTexture("probeDepth", atlasDepth, point);
-      cmd.bindTexture("sunShadow", shadow, compare);
-      cmd.bindBuffer("Probes", probeBuffers.back());
-      cmd.bindBuffer("Results", results);
-      cmd.bindBuffer("Texels", texels);
-      const glm::uvec4 slot(h, uint32_t(m * perSector), counted ? 0 : 1, 0);
-      cmd.pushConstants(slot);
-      cmd.dispatch(kSlots);
-      cmd.endPass();
+      convolvePass("gi_bake_convolve", glm::uvec4(h, uint32_t(m * perSector), counted ? 0 : 1, slots));
+      if (up && settings.bounces == 2) convolvePass("gi_bake_bounce", glm::uvec4(h, uint32_t(m * perSector), 2, slots));
       counted = true;
     }
+    // 3. The sky's two slots (the last hour's uniforms and shadow map stay bound, unread): the sky
+    // each probe sees, then its bounce off what the probe sees (lit by the probe's own sky).
+    for (uint32_t pass = 0; pass < 2; ++pass)
+      for (uint32_t k = kHours; k < slots; ++k)
+        convolvePass("gi_bake_sky", glm::uvec4(k, uint32_t(m * perSector), pass ? 2 : 0, slots));
     const rhi::SubmitId id = device.submit(std::move(cmd));
     if (stats) submitted.push_back(id);
     while (stats && submitted.size() > 2) {  // the device keeps the timings of recent submissions only
@@ -421,7 +441,7 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
     for (uint32_t k = 0; k < kSlots; ++k) {
       const uint32_t cell = (sz * kSectorProbes + k / kSectorProbes) * cx + sx * kSectorProbes + k % kSectorProbes;
       if (std::isnan(layout.probeY[cell])) continue;
-      const float* r = &values[m * perSector + size_t(k) * kHours * kValues];
+      const float* r = &values[m * perSector + size_t(k) * slots * kValues];
       const float back = r[kValues - 1] / (4 * 3.14159265358979f);  // of the whole sphere's solid angle
       out.backFaces[cell] = back;
       if (back > 0.5f) {  // inside geometry: left out
@@ -429,7 +449,7 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
         ++out.layout.inside;
         continue;
       }
-      for (uint32_t h = 0; h < kHours; ++h)
+      for (uint32_t h = 0; h < slots; ++h)
         for (uint32_t d = 0; d < dirs; ++d)
           for (uint32_t c = 0; c < 3; ++c) {
             const float v = r[h * kValues + d * 3 + c];

@@ -210,10 +210,10 @@ ProbeLayout placeProbes(const Scene& scene, const PlacementSettings& s) {
 // The probe file.
 //
 // Little-endian. Header: "SQGI" (4 bytes), version u32, scene hash u64, latitude f32, day i32,
-// basis u32, storage u32, shard u32, shards u32, origin x f32, origin z f32, sectorsX u32,
+// basis u32, storage u32, flags u32 (bit 0: the sky slots; bit 1: two bounces), shard u32, shards u32, origin x f32, origin z f32, sectorsX u32,
 // sectorsZ u32, bruteForce u64, walkable u64, placed u64, inside u64. Then per sector present in this file
 // (a byte per sector first: 1 present, 0 not), its 16 x 16 probes row by row: probe y f32 (NaN:
-// none), back-face fraction f32, then 8 hours x (3 x ceil(directions / 4)) texels: for each of
+// none), back-face fraction f32, then 8 hours (and the 2 sky slots) x (3 x ceil(directions / 4)) texels: for each of
 // B, G, R, the directions' values 4 per texel (BBBB GGGG RRRR for fc3), as u8 (rgba8: value x
 // 255) or as IEEE half (rgba16f). Last, FNV-1a of everything before it (u64).
 
@@ -305,6 +305,7 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f) {
   w.put(f.dayOfYear);
   w.put(uint32_t(f.basis));
   w.put(uint32_t(f.storage));
+  w.put(uint32_t((f.sky ? 1 : 0) | (f.bounces == 2 ? 2 : 0)));
   w.put(f.shard);
   w.put(f.shards);
   w.put(l.origin.x);
@@ -324,7 +325,7 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f) {
         const uint32_t cell = (sz * kSectorProbes + pz) * cx + sx * kSectorProbes + px;
         w.put(l.probeY[cell]);
         w.put(f.backFaces[cell]);
-        for (uint32_t h = 0; h < kHours; ++h)
+        for (uint32_t h = 0; h < f.slots(); ++h)
           for (uint32_t c = 0; c < 3; ++c) {
             const uint32_t channel = 2 - c;  // B, G, R
             for (uint32_t d = 0; d < texelsPerColour(dirs) * 4; ++d) {
@@ -383,6 +384,11 @@ ProbeFile decodeProbeFile(const std::vector<uint8_t>& bytes, const std::filesyst
   f.basis = Basis(basis), f.storage = Storage(storage);
   if (f.basis == Basis::ShL2 && f.storage == Storage::Rgba8)
     throw Error(name + ": SH L2 coefficients in 8-bit storage (they need half floats)");
+  const uint32_t flags = r.get<uint32_t>("the flags");
+  if (flags > 3) throw Error(name + ": unknown flags " + std::to_string(flags));
+  f.sky = flags & 1;
+  f.bounces = flags & 2 ? 2 : 1;
+  if (f.sky && f.storage == Storage::Rgba8) throw Error(name + ": the sky's light in 8-bit storage (it needs half floats)");
   f.shard = r.get<uint32_t>("the shard");
   f.shards = r.get<uint32_t>("the shard count");
   if (f.shards == 0 || f.shard >= f.shards)
@@ -407,7 +413,7 @@ ProbeFile decodeProbeFile(const std::vector<uint8_t>& bytes, const std::filesyst
   }
   l.probeY.assign(cells, std::numeric_limits<float>::quiet_NaN());
   f.backFaces.assign(cells, 0.0f);
-  f.irradiance.assign(cells * kHours * dirs * 3, 0.0f);
+  f.irradiance.assign(cells * f.slots() * dirs * 3, 0.0f);
   for (uint32_t s = 0; s < sectors; ++s) {
     if (!f.sectorPresent[s]) continue;
     const uint32_t sx = s % l.sectorsX, sz = s / l.sectorsX;
@@ -418,14 +424,14 @@ ProbeFile decodeProbeFile(const std::vector<uint8_t>& bytes, const std::filesyst
         if (std::isinf(y)) throw Error(name + ": probe " + std::to_string(cell) + " has an infinite height");
         l.probeY[cell] = y;
         f.backFaces[cell] = r.get<float>("a probe's back faces");
-        for (uint32_t h = 0; h < kHours; ++h)
+        for (uint32_t h = 0; h < f.slots(); ++h)
           for (uint32_t c = 0; c < 3; ++c)
             for (uint32_t d = 0; d < texelsPerColour(dirs) * 4; ++d) {
               const float v = f.storage == Storage::Rgba8 ? r.get<uint8_t>("irradiance") / 255.0f
                                                           : fromHalf(r.get<uint16_t>("irradiance"));
               // Irradiance is never negative; SH L2 coefficients may be (but for the first).
               if (!std::isfinite(v) || (v < 0 && (f.basis != Basis::ShL2 || d == 0)))
-                throw Error(name + ": probe " + std::to_string(cell) + " hour " + std::to_string(h) +
+                throw Error(name + ": probe " + std::to_string(cell) + (h < kHours ? " hour " : " sky slot ") + std::to_string(h) +
                             " holds a non-finite or negative irradiance");
               if (d < dirs) f.irradiance[f.index(cell, h, d) + 2 - c] = v;
             }
@@ -454,9 +460,9 @@ ProbeFile mergeProbeFiles(const std::vector<ProbeFile>& shards, const std::vecto
     const std::string name = paths[i].string();
     if (b.sceneHash != a.sceneHash || b.latitude != a.latitude || b.dayOfYear != a.dayOfYear)
       throw Error(name + ": a shard of another scene than " + paths[0].string());
-    if (b.basis != a.basis || b.storage != a.storage || b.shards != a.shards || b.layout.sectorsX != a.layout.sectorsX ||
+    if (b.basis != a.basis || b.storage != a.storage || b.sky != a.sky || b.bounces != a.bounces || b.shards != a.shards || b.layout.sectorsX != a.layout.sectorsX ||
         b.layout.sectorsZ != a.layout.sectorsZ || b.layout.origin != a.layout.origin || b.layout.placed != a.layout.placed)
-      throw Error(name + ": baked with other settings than " + paths[0].string() + " (basis, storage, grid or shard count)");
+      throw Error(name + ": baked with other settings than " + paths[0].string() + " (basis, storage, sky, bounces, grid or shard count)");
     if (!seen.insert(b.shard).second)
       throw Error(name + ": shard " + std::to_string(b.shard) + " of " + std::to_string(b.shards) + " given twice");
   }
@@ -468,7 +474,7 @@ ProbeFile mergeProbeFiles(const std::vector<ProbeFile>& shards, const std::vecto
   m.layout.inside = 0;
   for (const ProbeFile& b : shards) m.layout.inside += b.layout.inside;
   const uint32_t cx = m.layout.cellsX(), dirs = m.directions();
-  const size_t perCell = size_t(kHours) * dirs * 3;
+  const size_t perCell = size_t(m.slots()) * dirs * 3;
   for (const ProbeFile& b : shards)
     for (uint32_t s = 0; s < b.sectorPresent.size(); ++s) {
       if (!b.sectorPresent[s]) continue;

@@ -86,4 +86,10 @@ SunSky sunSky(float hour, float latitudeDegrees, int dayOfYear, float cloudCover
   return s;
 }
 
+glm::vec2 skyGradient(float y) {
+  if (y < 0) return {0.35f, 0.0f};
+  const float s = std::sqrt(std::min(y, 1.0f));
+  return {1 - s, s};
+}
+
 }  // namespace squall::techniques

@@ -241,11 +241,11 @@ TEST(GiHost, NoWalkableSurfaceNoProbes) {
   EXPECT_EQ(l.placed, 0u);
 }
 
-ProbeFile sampleFile(Basis basis, Storage storage) {
+ProbeFile sampleFile(Basis basis, Storage storage, bool sky = false) {
   ProbeFile f;
   f.sceneHash = 0x1234;
   f.latitude = 25, f.dayOfYear = 172;
-  f.basis = basis, f.storage = storage;
+  f.basis = basis, f.storage = storage, f.sky = sky;
   f.layout = layoutWith({-16, -16}, {{1, 2}, {5, 5}, {15, 15}}, 1.5f);
   f.layout.sectorsX = 2;  // two sectors side by side
   f.layout.probeY.resize(2 * kSectorProbes * kSectorProbes, kNaN);
@@ -254,10 +254,10 @@ ProbeFile sampleFile(Basis basis, Storage storage) {
   for (uint32_t c : {2u * 32 + 1, 5u * 32 + 5, 15u * 32 + 15, 3u * 32 + 20}) f.layout.probeY[c] = 1.5f + c * 0.01f;
   f.sectorPresent = {1, 1};
   f.backFaces.assign(f.layout.probeY.size(), 0.0f);
-  f.irradiance.assign(f.layout.probeY.size() * kHours * f.directions() * 3, 0.0f);
+  f.irradiance.assign(f.layout.probeY.size() * f.slots() * f.directions() * 3, 0.0f);
   for (size_t c = 0; c < f.layout.probeY.size(); ++c)
     if (!std::isnan(f.layout.probeY[c]))
-      for (uint32_t h = 0; h < kHours; ++h)
+      for (uint32_t h = 0; h < f.slots(); ++h)
         for (uint32_t d = 0; d < f.directions(); ++d)
           for (uint32_t k = 0; k < 3; ++k)
             f.irradiance[f.index(uint32_t(c), h, d) + k] = quantize(storage, 0.01f * float((c + h * 7 + d * 3 + k) % 97));
@@ -276,6 +276,14 @@ TEST(GiHost, ProbeFileRoundTripsExactly) {
         ASSERT_EQ(std::isnan(g.layout.probeY[c]), std::isnan(f.layout.probeY[c]));
       EXPECT_EQ(encodeProbeFile(g), encodeProbeFile(f));
     }
+  // With the sky's two slots (half floats only).
+  const ProbeFile f = sampleFile(Basis::ShL2, Storage::Rgba16F, true);
+  const fs::path p = scratch("roundtrip-sky.sqgi");
+  writeProbeFile(p, f);
+  const ProbeFile g = readProbeFile(p);
+  EXPECT_TRUE(g.sky);
+  EXPECT_EQ(g.irradiance, f.irradiance);
+  EXPECT_EQ(encodeProbeFile(g), encodeProbeFile(f));
 }
 
 void expectError(const fs::path& p, const std::string& what) {
@@ -313,6 +321,14 @@ TEST(GiHost, BadProbeFilesAreErrorsNamingTheFile) {
   expectError(p, "non-finite");
   writeBytes(p, {'n', 'o', 'p', 'e', 0, 0, 0, 0});
   expectError(p, "not a squall probe file");
+  // The flags word follows magic, version, scene hash, latitude, day, basis and storage (byte 32).
+  v = good;
+  v[32] = 4;
+  writeBytes(p, v);
+  expectError(p, "unknown flags 4");
+  v[32] = 1;  // the sky's light, in 8-bit storage
+  writeBytes(p, v);
+  expectError(p, "sky's light in 8-bit storage");
   expectError(scratch("missing.sqgi"), "cannot open");
 }
 
@@ -399,6 +415,49 @@ TEST_P(GiTest, BakeOfALitFloorMatchesTheClosedForm) {
   }
 }
 
+// The sky's slots (gi.sky = probes) of a probe 0.5 m above the same floor, with the far plane at
+// 200 m (the band of the floor beyond it, under 0.15 degrees of depression, is then under 0.2% of
+// any direction's), per unit radiance of the sky's horizon and zenith colours (g = (1 - sqrt y,
+// sqrt y) above the horizon): straight up the open sky, int g(y) y dw = 2 pi (1/2 - 2/5, 2/5) =
+// (pi / 5, 4 pi / 5); straight down the floor, lit by that same sky (what the probe receives
+// straight up), of radiance rho / pi x (pi / 5, 4 pi / 5) over the whole lower hemisphere (x pi);
+// a side, half of each: int_0^1 2 sqrt(1 - y^2) g(y) dy = (pi / 2 - B, B) with B = B(3/4, 3/2)
+// (int_0^1 2 sqrt(y) sqrt(1 - y^2) dy, y^2 = t), plus rho / pi x (pi / 5, 4 pi / 5) x pi / 2.
+// The 8 hours are the same bits as a bake without the sky.
+TEST_P(GiTest, SkyBakeOfAnOpenFloorMatchesTheClosedForm) {
+  if (!canBake()) GTEST_SKIP() << GetParam() << " has no compute (the bake's convolution)";
+  const double pi = 3.14159265358979, rho = 0.5, beta = std::tgamma(0.75) * std::tgamma(1.5) / std::tgamma(2.25);
+  const Scene s = sceneOf({floorMesh(-400, 400, -400, 400, 0, 0)}, {grey(float(rho))});
+  const ProbeLayout layout = layoutWith({-16, -16}, {{8, 8}}, 0.5f);
+  const BakeSettings settings{.farPlane = 200, .basis = Basis::AmbientCube, .storage = Storage::Rgba16F, .sky = true};
+  const ProbeFile f = bakeProbes(*device_, s, layout, settings);
+  ASSERT_TRUE(f.sky);
+  ASSERT_EQ(f.slots(), kHours + 2);
+  const uint32_t cell = 8 * kSectorProbes + 8;
+  const auto dirs = basisDirections(Basis::AmbientCube);
+  const double floorH = rho / 5, floorZ = 4 * rho / 5;  // the floor's radiance per unit sky colour
+  for (uint32_t d = 0; d < dirs.size(); ++d) {
+    const glm::dvec2 want = dirs[d].y > 0.5f    ? glm::dvec2(pi / 5, 4 * pi / 5)
+                            : dirs[d].y < -0.5f ? glm::dvec2(floorH * pi, floorZ * pi)
+                                                : glm::dvec2(pi / 2 - beta + floorH * pi / 2, beta + floorZ * pi / 2);
+    for (uint32_t k = 0; k < 3; ++k) {
+      EXPECT_NEAR(f.irradiance[f.index(cell, kSkyHorizonSlot, d) + k], want.x, 0.012 * want.x + 2e-3) << "horizon, direction " << d;
+      EXPECT_NEAR(f.irradiance[f.index(cell, kSkyZenithSlot, d) + k], want.y, 0.012 * want.y + 2e-3) << "zenith, direction " << d;
+    }
+  }
+  BakeSettings noSky = settings;
+  noSky.sky = false;
+  const ProbeFile g = bakeProbes(*device_, s, layout, noSky);
+  for (uint32_t h = 0; h < kHours; ++h)
+    for (uint32_t d = 0; d < dirs.size(); ++d)
+      for (uint32_t k = 0; k < 3; ++k)
+        ASSERT_EQ(f.irradiance[f.index(cell, h, d) + k], g.irradiance[g.index(cell, h, d) + k]) << "hour " << h * 3;
+  // 8-bit storage cannot hold it (the sky's irradiance reaches 4 pi / 5 per unit radiance).
+  BakeSettings bytes8 = settings;
+  bytes8.storage = Storage::Rgba8;
+  EXPECT_THROW(bakeProbes(*device_, s, layout, bytes8), Error);
+}
+
 TEST_P(GiTest, ProbeInsideAClosedBoxIsLeftOut) {
   if (!canBake()) GTEST_SKIP() << GetParam() << " has no compute (the bake's convolution)";
   std::vector<Mesh> meshes = box({-3, 0.02f, -3}, {3, 4, 3}, 0);  // its floor above the ground: no z-fight
@@ -443,11 +502,13 @@ class GiRuntime : public GiTest {
     for (int k = 0; k < 9; ++k) e += w[k] * kSh[k];
     return e;
   }
-  fs::path writeProbes(const Scene& s, Basis basis, const std::function<float(uint32_t)>& value) const {
+  // With sky: the sky's slots hold kSkyUp (horizon, zenith) in the upward directions, 0.3 in the rest.
+  static constexpr glm::vec2 kSkyUp{0.6f, 2.0f};
+  fs::path writeProbes(const Scene& s, Basis basis, const std::function<float(uint32_t)>& value, bool sky = false) const {
     ProbeFile f;
     f.sceneHash = geometryHash(s);
     f.latitude = s.latitudeDegrees, f.dayOfYear = s.dayOfYear;
-    f.basis = basis, f.storage = Storage::Rgba16F;
+    f.basis = basis, f.storage = Storage::Rgba16F, f.sky = sky;
     std::vector<glm::ivec2> cells;
     for (uint32_t j = 0; j < kSectorProbes; ++j)
       for (uint32_t i = 0; i < kSectorProbes; ++i)
@@ -455,28 +516,28 @@ class GiRuntime : public GiTest {
     f.layout = layoutWith({0, 0}, cells, 1.5f);
     f.sectorPresent = {1};
     f.backFaces.assign(f.layout.probeY.size(), 0.0f);
-    f.irradiance.assign(f.layout.probeY.size() * kHours * f.directions() * 3, 0.0f);
+    f.irradiance.assign(f.layout.probeY.size() * f.slots() * f.directions() * 3, 0.0f);
     const auto dirs = basisDirections(basis);
     for (uint32_t c = 0; c < f.layout.probeY.size(); ++c)
       if (!std::isnan(f.layout.probeY[c]))
-        for (uint32_t h = 0; h < kHours; ++h)
+        for (uint32_t h = 0; h < f.slots(); ++h)
           for (uint32_t d = 0; d < f.directions(); ++d)
-            for (uint32_t k = 0; k < 3; ++k)  // upward directions hold value(h); the rest 0.9
+            for (uint32_t k = 0; k < 3; ++k) {  // upward directions hold value(h); the rest 0.9
+              const float up = h >= kHours ? kSkyUp[h - kHours] : value(h), rest = h >= kHours ? 0.3f : 0.9f;
               f.irradiance[f.index(c, h, d) + k] =
-                  quantize(f.storage, basis == Basis::ShL2 ? kSh[d] * value(h) : dirs[d].y > 0 ? value(h) : 0.9f);
+                  quantize(f.storage, basis == Basis::ShL2 ? kSh[d] * up : dirs[d].y > 0 ? up : rest);
+            }
     const fs::path p = scratch("runtime-" + GetParam() + ".sqgi");
     writeProbeFile(p, f);
     return p;
   }
   // The linear radiance of the frame, with the scene's probe file or without.
-  conformance::Image render(Scene s, const fs::path& probes, Basis basis) const {
+  conformance::Image render(Scene s, const fs::path& probes, Basis basis, std::vector<std::string> sets = {}) const {
     s.probeFile = probes;
-    const std::string b = std::string("gi.basis=") + toString(basis);
-    Renderer r(*device_, s,
-               resolveTier(frameSchema(), "current-gen",
-                           {"shadow.size=512", "lighting.resolution=full", "gi.resolution=full", "gi.storage=rgba16f", b},
-                           device_->caps()),
-               {kSize, kSize}, {.keepRadiance = true});
+    sets.insert(sets.end(), {"shadow.size=512", "lighting.resolution=full", "gi.resolution=full", "gi.storage=rgba16f",
+                             std::string("gi.basis=") + toString(basis)});
+    Renderer r(*device_, s, resolveTier(frameSchema(), "current-gen", sets, device_->caps()), {kSize, kSize},
+               {.keepRadiance = true});
     r.render();
     return conformance::decodeImage(r.readRadiance());
   }
@@ -529,6 +590,43 @@ TEST_P(GiRuntime, BlendsTheHoursAroundMidnight) {
   ASSERT_GT(sun.sunDirection.y, 0);
   const float f = s.timeOfDay / 3 - 7;
   expectAdded(with, without, {5, 0, 25}, 0.75f * (1 - f) + 0.25f * f, sun, "23:59");
+}
+
+// gi.sky = probes: the probes' sky (slots 8 and 9 times the frame's sky colours, sky.h
+// skyGradient) replaces the lighting's analytic dome, pi skyAmbient on the floor, by the fade's
+// share: among probes E = E_sun + H x 0.6 + Z x 2.0 in place of it (the ambient cube's +y), 3 m
+// above them half of each, beyond them the dome alone. The ambient occlusion modules are off, so
+// nothing else scales the ambient. At night the module is still made (the sky's light remains).
+TEST_P(GiRuntime, TheProbesSkyReplacesTheAnalyticDome) {
+  const std::vector<std::string> sets = {"gi.sky=probes", "ao.method=off", "world_ao.method=off"};
+  const Scene s = scene(12, 25);
+  const auto value = [](uint32_t h) { return 0.25f + 0.125f * h; };
+  const fs::path probes = writeProbes(s, Basis::AmbientCube, value, true);
+  const conformance::Image with = render(s, probes, Basis::AmbientCube, sets), without = render(s, {}, Basis::AmbientCube, sets);
+  const SunSky sun = sunSky(12, 25, s.dayOfYear);
+  const glm::dvec3 probeLight = double(value(4)) * glm::dvec3(sun.sunIlluminance) + double(kSkyUp.x) * glm::dvec3(sun.skyHorizon) +
+                                double(kSkyUp.y) * glm::dvec3(sun.skyZenith);
+  const glm::dvec3 dome = 3.14159265358979 * glm::dvec3(sun.skyAmbient);  // the lighting's, straight up
+  const auto expect = [&](glm::vec3 p, double fade, const char* what) {
+    const glm::uvec2 px = pixelOf(p.x, p.y, p.z);
+    for (uint32_t c = 0; c < 3; ++c) {
+      const double added = with.at(px.x, px.y, c) - without.at(px.x, px.y, c);
+      const double want = kAlbedo / 3.14159265358979 * fade * (probeLight[c] - dome[c]);
+      EXPECT_NEAR(added, want, 0.01 * std::abs(want) + 2e-3) << what << ", channel " << c;
+    }
+  };
+  expect({5, 0, 25}, 1, "among probes");
+  expect({22, 4.5f, 22}, 0.5, "3 m above the probes (fade over 6 m)");
+  expect({34, 0, 10}, 0, "beyond every probe");
+  const Scene night = scene(1, 25);
+  ASSERT_LT(sunSky(1, 25, night.dayOfYear).sunDirection.y, 0);
+  Scene n = night;
+  n.probeFile = writeProbes(night, Basis::AmbientCube, value, true);
+  Renderer r(*device_, n, resolveTier(frameSchema(), "current-gen", {"gi.sky=probes", "gi.storage=rgba16f", "gi.basis=ambient_cube", "gi.resolution=full"}, device_->caps()),
+             {kSize, kSize}, {.keepRadiance = true});
+  EXPECT_NE(r.technique<Technique>("gi"), nullptr) << "the probes' sky light is there at night too";
+  r.render();
+  for (double v : conformance::decodeImage(r.readRadiance()).values) ASSERT_TRUE(std::isfinite(v));
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, GiRuntime, ::testing::ValuesIn(builtinBackends()),
@@ -670,6 +768,98 @@ TEST_P(GiTest, StreetBakeMatchesTheEmbreeReference) {
   std::printf("street bake against Embree: mean relative error %.4f, worst %.4f (the reference's own noise %.4f)\n",
               sumRel / count, worst, noise / count);
   EXPECT_LT(sumRel / count, 0.035);
+}
+
+// The sun's second bounce (gi.bounces = 2) against Embree's two-bounce reference (truth::sunBounce
+// with bounces = 2: the first surfaces lit by the sun and by the sun's bounce traced at them,
+// where the bake takes the latter from the probe's own first bounce; 4096 rays per direction),
+// on the street at 9:00, 12:00 and 15:00, FC3 at 32 x 32 faces.
+// The one-bounce bake against the same reference shows what the second bounce adds.
+TEST_P(GiTest, StreetSecondBounceMatchesTheEmbreeReference) {
+  if (GetParam() != "vulkan") GTEST_SKIP() << "on vulkan; the others agree with it";
+  const Scene s = street();
+  const ProbeLayout layout = streetProbes();
+  BakeSettings settings{.faceSize = 32, .shadowSize = 4096, .storage = Storage::Rgba16F, .bounces = 2};
+  const ProbeFile two = bakeProbes(*device_, s, layout, settings);
+  settings.bounces = 1;
+  const ProbeFile one = bakeProbes(*device_, s, layout, settings);
+  EXPECT_EQ(two.bounces, 2u);
+  const truth::SceneTracer tracer(s);
+  const auto dirs = basisDirections(two.basis);
+  const std::vector<glm::vec3> directions(dirs.begin(), dirs.end());
+  double errTwo = 0, errOne = 0, mean = 0, noise = 0;
+  for (uint32_t h : {3u, 4u, 5u}) {
+    const SunSky sun = sunSky(h * kHourStep, s.latitudeDegrees, s.dayOfYear);
+    for (uint32_t cell = 0; cell < layout.probeY.size(); cell += 13) {
+      if (std::isnan(layout.probeY[cell])) continue;
+      const glm::vec3 p((cell % kSectorProbes + 0.5f) * kCellSize, layout.probeY[cell], (cell / kSectorProbes + 0.5f) * kCellSize);
+      const truth::BounceEstimate ref = truth::sunBounce(tracer, p, directions, sun.sunDirection, 30, 4096, cell, 2);
+      for (uint32_t d = 0; d < directions.size(); ++d) {
+        double got2 = 0, got1 = 0, want = 0, se = 0;
+        for (uint32_t k = 0; k < 3; ++k) {
+          got2 += two.irradiance[two.index(cell, h, d) + k], got1 += one.irradiance[one.index(cell, h, d) + k];
+          want += ref.irradiance[d][k], se += ref.standardError[d][k];
+        }
+        errTwo += std::abs(got2 - want), errOne += std::abs(got1 - want), mean += want, noise += se;
+      }
+    }
+  }
+  errTwo /= mean, errOne /= mean, noise /= mean;
+  std::printf("street sun bounce against Embree's two bounces (mean |E - E_embree| / mean E_embree): the two-bounce bake "
+              "%.4f, the one-bounce bake %.4f; the reference's own noise %.4f\n",
+              errTwo, errOne, noise);
+  // Measured 0.109 against 0.259 (48 x 48 faces, 8192 rays: the same): the second bounce taken from the
+  // probe's own first is the model's error, its first bounce alone is 2-5% (StreetBakeMatchesTheEmbreeReference).
+  EXPECT_LT(errTwo, 0.15);
+  EXPECT_LT(errTwo, errOne / 2);
+}
+
+// next-gen's sky light against an independent reference: the street's probes baked with the sky
+// (SH L2, half floats, 16 x 16 faces as next-gen ships) against Embree's (truth::skyLight: the
+// same sky, triangles and albedos, the surfaces' own sky traced where the bake takes it
+// unoccluded; 4096 rays per normal), for the six axis normals of every 13th probe, in noon's sky
+// colours (the channels' sum). Beside it the lighting's analytic dome (what current-gen lights
+// with: pi skyAmbient (v + 0.2 (1 - v) rho), v = (1 + n.y) / 2, rho the street's 0.4) against the
+// same reference: the error gi.sky = probes removes.
+TEST_P(GiTest, StreetSkyMatchesTheEmbreeReference) {
+  if (GetParam() != "vulkan") GTEST_SKIP() << "on vulkan; the others agree with it";
+  const Scene s = street();
+  const ProbeLayout layout = streetProbes();
+  const ProbeFile f = bakeProbes(*device_, s, layout, {.basis = Basis::ShL2, .storage = Storage::Rgba16F, .sky = true});
+  const truth::SceneTracer tracer(s);
+  const SunSky noon = sunSky(12, s.latitudeDegrees, s.dayOfYear);
+  const std::vector<glm::vec3> normals = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  double errProbes = 0, errDome = 0, mean = 0, noise = 0, worst = 0;
+  size_t count = 0;
+  for (uint32_t cell = 0; cell < layout.probeY.size(); cell += 13) {
+    if (std::isnan(layout.probeY[cell])) continue;
+    const glm::vec3 p((cell % kSectorProbes + 0.5f) * kCellSize, layout.probeY[cell], (cell / kSectorProbes + 0.5f) * kCellSize);
+    const truth::SkyLightEstimate ref = truth::skyLight(tracer, p, normals, 30, 4096, cell);
+    for (size_t n = 0; n < normals.size(); ++n) {
+      const std::vector<float> w = basisWeights(Basis::ShL2, normals[n]);
+      double got = 0, want = 0, se = 0;
+      for (uint32_t c = 0; c < 3; ++c) {
+        double eh = 0, ez = 0;
+        for (uint32_t k = 0; k < 9; ++k)
+          eh += w[k] * f.irradiance[f.index(cell, kSkyHorizonSlot, k) + c], ez += w[k] * f.irradiance[f.index(cell, kSkyZenithSlot, k) + c];
+        got += noon.skyHorizon[c] * std::max(eh, 0.0) + noon.skyZenith[c] * std::max(ez, 0.0);
+        want += noon.skyHorizon[c] * ref.horizon[n][c] + noon.skyZenith[c] * ref.zenith[n][c];
+        se += noon.skyHorizon[c] * ref.horizonError[n][c] + noon.skyZenith[c] * ref.zenithError[n][c];
+      }
+      const double v = 0.5 * (1 + normals[n].y);
+      const double dome = 3.14159265358979 * (noon.skyAmbient.x + noon.skyAmbient.y + noon.skyAmbient.z) * (v + 0.2 * (1 - v) * 0.4);
+      errProbes += std::abs(got - want), errDome += std::abs(dome - want), mean += want, noise += se, ++count;
+      worst = std::max(worst, std::abs(got - want) / want);
+    }
+  }
+  errProbes /= mean, errDome /= mean, noise /= mean;
+  std::printf("street sky light against Embree (mean |E - E_embree| / mean E_embree): probes %.4f (worst normal %.4f), "
+              "the analytic dome %.4f; the reference's own noise %.4f\n",
+              errProbes, worst, errDome, noise);
+  // Measured: 0.085 (the walls' and ground's sky taken as the probe's, 16 x 16 faces, SH L2's
+  // rebuild); with the surfaces lit by the unoccluded sky instead it was 1.05, and the dome 1.56.
+  EXPECT_LT(errProbes, 0.12);
+  EXPECT_LT(errProbes, errDome / 4);
 }
 
 // The talk's better-basis question (slide 32), measured on the street's radiance (Embree, the

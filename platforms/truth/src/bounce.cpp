@@ -1,3 +1,4 @@
+#include <squall/techniques/sky.h>
 #include <squall/truth.h>
 
 #include <algorithm>
@@ -19,8 +20,24 @@ glm::vec3 sunBounceRadiance(const SceneTracer& tracer, glm::vec3 position, glm::
   return glm::vec3(0);
 }
 
+glm::vec3 sunTwoBounceRadiance(const SceneTracer& tracer, glm::vec3 position, glm::vec3 w, glm::vec3 sunDirection,
+                               float farPlane, float u1, float u2) {
+  constexpr float kPi = 3.14159265358979f;
+  if (sunDirection.y <= 0) return glm::vec3(0);
+  const float axis = std::max({std::abs(w.x), std::abs(w.y), std::abs(w.z)});
+  const auto hit = tracer.intersect(position, w, 0, farPlane / axis);
+  if (!hit || !hit->frontFace) return glm::vec3(0);
+  const glm::vec3 origin = hit->position + hit->geometricNormal * 1e-3f;
+  const float nl = glm::dot(hit->shadingNormal, sunDirection);
+  glm::vec3 e(0);
+  if (nl > 0 && !tracer.occluded(origin, sunDirection, 0)) e += nl;
+  if (const glm::vec3 w2 = cosineHemisphere(hit->shadingNormal, u1, u2); glm::dot(w2, hit->geometricNormal) > 0)
+    e += kPi * sunBounceRadiance(tracer, origin, w2, sunDirection, 3.0e38f);
+  return tracer.albedo(*hit) / kPi * e;
+}
+
 BounceEstimate sunBounce(const SceneTracer& tracer, glm::vec3 position, const std::vector<glm::vec3>& directions,
-                         glm::vec3 sunDirection, float farPlane, uint32_t samples, uint64_t seed) {
+                         glm::vec3 sunDirection, float farPlane, uint32_t samples, uint64_t seed, uint32_t bounces) {
   constexpr float kPi = 3.14159265358979f;
   BounceEstimate out;
   const bool sunUp = sunDirection.y > 0;
@@ -29,7 +46,8 @@ BounceEstimate sunBounce(const SceneTracer& tracer, glm::vec3 position, const st
     glm::dvec3 sum(0), sumSq(0);
     for (uint32_t i = 0; i < samples && sunUp; ++i) {
       const glm::vec3 w = cosineHemisphere(directions[d], rng.uniform(), rng.uniform());
-      const glm::vec3 L = sunBounceRadiance(tracer, position, w, sunDirection, farPlane);
+      const glm::vec3 L = bounces == 2 ? sunTwoBounceRadiance(tracer, position, w, sunDirection, farPlane, rng.uniform(), rng.uniform())
+                                       : sunBounceRadiance(tracer, position, w, sunDirection, farPlane);
       sum += glm::dvec3(L);
       sumSq += glm::dvec3(L) * glm::dvec3(L);
     }
@@ -37,6 +55,46 @@ BounceEstimate sunBounce(const SceneTracer& tracer, glm::vec3 position, const st
     const glm::dvec3 mean = sum / n, var = glm::max(sumSq / n - mean * mean, glm::dvec3(0));
     out.irradiance.push_back(glm::vec3(double(kPi) * mean));
     out.standardError.push_back(glm::vec3(double(kPi) * glm::sqrt(var / n)));
+  }
+  return out;
+}
+
+SkyLightEstimate skyLight(const SceneTracer& tracer, glm::vec3 position, const std::vector<glm::vec3>& directions,
+                          float farPlane, uint32_t samples, uint64_t seed) {
+  constexpr double kPi = 3.14159265358979;
+  SkyLightEstimate out;
+  for (size_t d = 0; d < directions.size(); ++d) {
+    Rng rng(seed, 0x5c1 + d);
+    glm::dvec3 sum[2] = {glm::dvec3(0), glm::dvec3(0)}, sumSq[2] = {glm::dvec3(0), glm::dvec3(0)};
+    for (uint32_t i = 0; i < samples; ++i) {
+      const glm::vec3 w = cosineHemisphere(directions[d], rng.uniform(), rng.uniform());
+      const float u1 = rng.uniform(), u2 = rng.uniform();  // drawn for every ray: the streams stay aligned
+      const float axis = std::max({std::abs(w.x), std::abs(w.y), std::abs(w.z)});
+      glm::dvec3 L[2] = {glm::dvec3(0), glm::dvec3(0)};
+      if (const auto hit = tracer.intersect(position, w, 0, farPlane / axis)) {
+        if (hit->frontFace) {
+          // albedo / pi x E, E estimated by one cosine-weighted ray: pi x its sky radiance.
+          const glm::vec3 w2 = cosineHemisphere(hit->shadingNormal, u1, u2);
+          if (glm::dot(w2, hit->geometricNormal) > 0 && !tracer.occluded(hit->position + hit->geometricNormal * 1e-3f, w2)) {
+            const glm::vec2 g = techniques::skyGradient(w2.y);
+            const glm::dvec3 a(tracer.albedo(*hit));
+            L[0] = a * double(g.x), L[1] = a * double(g.y);
+          }
+        }
+      } else {
+        const glm::vec2 g = techniques::skyGradient(w.y);
+        L[0] = glm::dvec3(g.x), L[1] = glm::dvec3(g.y);
+      }
+      for (int k = 0; k < 2; ++k) sum[k] += L[k], sumSq[k] += L[k] * L[k];
+    }
+    const double n = std::max<double>(samples, 1);
+    glm::vec3 mean[2], se[2];
+    for (int k = 0; k < 2; ++k) {
+      const glm::dvec3 m = sum[k] / n, var = glm::max(sumSq[k] / n - m * m, glm::dvec3(0));
+      mean[k] = glm::vec3(kPi * m), se[k] = glm::vec3(kPi * glm::sqrt(var / n));
+    }
+    out.horizon.push_back(mean[0]), out.zenith.push_back(mean[1]);
+    out.horizonError.push_back(se[0]), out.zenithError.push_back(se[1]);
   }
   return out;
 }

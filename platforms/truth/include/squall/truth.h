@@ -75,11 +75,31 @@ class SceneTracer {
 // with the sun down): what sunBounce integrates.
 glm::vec3 sunBounceRadiance(const SceneTracer& tracer, glm::vec3 position, glm::vec3 w, glm::vec3 sunDirection,
                             float farPlane);
+// The same with the sun's second bounce: the first surface's radiance is albedo / pi x (the sun on
+// it, shadowed, plus the irradiance of the sun's single bounce on it, estimated by one cosine-
+// weighted ray about its shading normal from (u1, u2) whose hit's sunBounceRadiance, unclipped,
+// times pi is the estimate: unbiased). The bake's gi.bounces = 2 takes that irradiance from the
+// probe's own first bounce instead.
+glm::vec3 sunTwoBounceRadiance(const SceneTracer& tracer, glm::vec3 position, glm::vec3 w, glm::vec3 sunDirection,
+                               float farPlane, float u1, float u2);
 struct BounceEstimate {
   std::vector<glm::vec3> irradiance, standardError;  // per direction, rgb
 };
 BounceEstimate sunBounce(const SceneTracer& tracer, glm::vec3 position, const std::vector<glm::vec3>& directions,
-                         glm::vec3 sunDirection, float farPlane, uint32_t samples, uint64_t seed);
+                         glm::vec3 sunDirection, float farPlane, uint32_t samples, uint64_t seed, uint32_t bounces = 1);
+
+// The sky's light at a point, the GI bake's sky slots (gi.sky = probes) traced: per unit radiance
+// of the sky's horizon and zenith colours (sky.h skyGradient), the irradiance E(b) for each
+// direction b of the radiance along each ray: the sky's gradient where nothing lies within the
+// far plane (clipped as sunBounceRadiance clips), 0 for a back face, and for a front face its
+// albedo / pi times the sky's irradiance on it, traced (a cosine-weighted ray about its shading
+// normal that escapes to infinity sees the sky: one sample per ray, unbiased), which the bake
+// takes unoccluded instead. Cosine-weighted about each b, with standard errors.
+struct SkyLightEstimate {
+  std::vector<glm::vec3> horizon, zenith, horizonError, zenithError;  // per direction, rgb
+};
+SkyLightEstimate skyLight(const SceneTracer& tracer, glm::vec3 position, const std::vector<glm::vec3>& directions,
+                          float farPlane, uint32_t samples, uint64_t seed);
 
 // PCG32 (O'Neill 2014, pcg-random.org, "PCG XSH RR 64/32"): small, fast, statistically good,
 // and seedable per sample index so that results do not depend on the order work is done in.

@@ -5,6 +5,7 @@
 // chosen once works from noon to dusk.
 #pragma once
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 namespace squall::techniques {
@@ -43,5 +44,11 @@ SunSky sunSky(float hour, float latitudeDegrees, int dayOfYear, float cloudCover
 // The cloud cover a weather gives the sky: its own, or, in rain, at least 0.6 + 0.4 rain
 // (squall's choice: a shower falls from a mostly covered sky, a downpour from an overcast one).
 float effectiveCloudCover(float cloudCover, float rain);
+
+// The frame's sky background without the sun (shaders/common/frame_common.glsl, skyRadiance):
+// the radiance toward unit direction w is skyHorizon g.x + skyZenith g.y with g = skyGradient(w.y):
+// (1 - sqrt(y), sqrt(y)) above the horizon, (0.35, 0) below (the dim ground/sea tone). The sun's
+// disc and halo are not in it (the sun's light is the direct term and what bounces of it).
+glm::vec2 skyGradient(float y);
 
 }  // namespace squall::techniques

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <span>
 #include <string>
@@ -30,6 +31,10 @@ inline constexpr uint32_t kSectorProbes = 16;     // probes per sector side (16 
 inline constexpr float kSectorSize = kCellSize * kSectorProbes;  // 32 m
 inline constexpr uint32_t kHours = 8;             // 0, 3, ..., 21
 inline constexpr float kHourStep = 24.0f / kHours;
+// next-gen's sky light (gi.sky = probes): two more slots per probe after the 8 hours, the light of
+// the sky's two colours (per unit radiance of each; skyGradient), the same at every hour.
+inline constexpr uint32_t kSkyHorizonSlot = kHours, kSkyZenithSlot = kHours + 1;
+
 
 // The stored basis: the directions irradiance is kept for and how a normal's irradiance is
 // rebuilt from them (shaders/gi/gi_basis.glsl holds the same tables).
@@ -106,6 +111,14 @@ struct BakeSettings {
   uint32_t shadowSize = 2048;   // one sun shadow map per sector and hour
   Basis basis = Basis::FarCry3;
   Storage storage = Storage::Rgba8;
+  // next-gen (gi.sky = probes): also bake the sky's light at each probe (slots kSkyHorizonSlot and
+  // kSkyZenithSlot): the sky seen through the probe's cube map, and the sky's first bounce off
+  // what it sees (each surface lit by the sky the probe itself receives on its normal). Needs
+  // half floats.
+  bool sky = false;
+  // Bounces of the sun's light: 1 as shipped; 2 (next-gen) adds the second, what the probe sees
+  // lit by the probe's own first bounce on its normal.
+  uint32_t bounces = 1;
   // Sectors to bake (shard i of n: sectors whose index % n == i); n = 1 bakes all.
   uint32_t shard = 0, shards = 1;
   // Called after each sector with probes done, probes in all (a progress bar).
@@ -116,24 +129,29 @@ BakeSettings bakeSettings(const ResolvedTier& tier);
 
 // What a bake produces, and the file's contents (writeProbeFile / readProbeFile).
 struct ProbeFile {
-  static constexpr uint32_t kVersion = 1;
+  static constexpr uint32_t kVersion = 2;  // 2: the sky slots (flags after the storage)
   uint64_t sceneHash = 0;  // geometryHash(scene)
   float latitude = 0;      // the sun's path depends on them
   int32_t dayOfYear = 0;
   Basis basis = Basis::FarCry3;
   Storage storage = Storage::Rgba8;
+  bool sky = false;        // the sky slots follow the hours (BakeSettings::sky)
+  uint32_t bounces = 1;    // of the sun's light (BakeSettings::bounces)
   uint32_t shard = 0, shards = 1;
   ProbeLayout layout;      // counts, grid; probeY per cell
   // Per sector (sectorsX * sectorsZ, row-major): whether this file holds it (a shard holds some).
   std::vector<uint8_t> sectorPresent;
-  // Per cell, per hour, per stored direction: RGB normalized irradiance (W/m^2 per unit sun
-  // illuminance), quantized to the storage format when written. Missing probes hold 0.
-  std::vector<float> irradiance;  // [cell][hour][direction][rgb]
+  // Per cell, per slot (the 8 hours, then with `sky` the horizon's and the zenith's), per stored
+  // direction: RGB irradiance, the hours' normalized (W/m^2 per unit sun illuminance), the sky's
+  // per unit radiance of its colour, quantized to the storage format when written. Missing
+  // probes hold 0.
+  std::vector<float> irradiance;  // [cell][slot][direction][rgb]
   // Per cell: the fraction of the probe's cube map that showed back faces (inside geometry).
   std::vector<float> backFaces;
   uint32_t directions() const { return basisSize(basis); }  // values per colour (SH L2: coefficients)
-  size_t index(uint32_t cell, uint32_t hour, uint32_t dir) const {
-    return ((static_cast<size_t>(cell) * kHours + hour) * directions() + dir) * 3;
+  uint32_t slots() const { return kHours + (sky ? 2 : 0); }
+  size_t index(uint32_t cell, uint32_t slot, uint32_t dir) const {
+    return ((static_cast<size_t>(cell) * slots() + slot) * directions() + dir) * 3;
   }
 };
 
@@ -155,7 +173,7 @@ ProbeFile readProbeFile(const std::filesystem::path& path);
 // The same checks on bytes in memory (a shard received over MPI); path names them in errors.
 ProbeFile decodeProbeFile(const std::vector<uint8_t>& bytes, const std::filesystem::path& path);
 // The shards of one bake into one file; throws naming the file for a missing, duplicate or
-// mismatched (scene, version, grid, basis, storage, shard count) shard.
+// mismatched (scene, version, grid, basis, storage, sky, bounces, shard count) shard.
 ProbeFile mergeProbeFiles(const std::vector<std::filesystem::path>& shards);
 // The same for shards in memory, each named by the path beside it in errors.
 ProbeFile mergeProbeFiles(const std::vector<ProbeFile>& shards, const std::vector<std::filesystem::path>& names);
