@@ -455,11 +455,11 @@ void probeSweep(Context& ctx, const techniques::Sweep& s, const std::string& bac
       const techniques::ResolvedTier tier = techniques::resolveTier(techniques::frameSchema(), s.baseTier, p->sets, device->caps());
       if (!truth) {
         const auto basis = techniques::gi::basisNamed(tier.getEnum("gi", "basis"));
-        truth = probeTruth(scene, basis);
+        truth = probeTruth(scene, basis, uint32_t(tier.getInt("gi", "bounces")));
       }
       if (isTruth) {
         point.update({{"cost_ms", truth->msPerProbe},
-                      {"cost_is", "Embree time per probe (4096 rays per direction, 3 hours, all cores)"},
+                      {"cost_is", "Embree time per probe (4096 paths per direction, 3 hours, all cores)"},
                       {"probes", truth->cells.size()},
                       {"reference_noise", truth->noise},
                       {"error", {{"mean", 0.0}, {"p99", 0.0}, {"beyond_threshold", 0.0}}},

@@ -1,7 +1,8 @@
 // `squall report`'s probe sweeps (SweepCompare::ProbeIrradiance, declared by the gi module): each
 // point bakes the GI probes of the camera's sector at its tier, and every 4th probe's stored
 // irradiance at 9:00, 12:00 and 15:00 is compared, direction by direction, with the Embree
-// reference of the sun's bounce at the same probe (truth::sunBounce). The truth point is that
+// reference of the sun's bounce at the same probe (truth::sunBounce, with the truth point's
+// gi.bounces: 1 or 2). The truth point is that
 // reference: its cost is Embree's time per probe, its error 0, its own noise reported.
 #include <squall/techniques/gi.h>
 #include <squall/techniques/sky.h>
@@ -43,7 +44,7 @@ glm::vec3 probePosition(const gi::ProbeLayout& l, size_t cell) {
 
 }  // namespace
 
-ProbeSweepTruth probeTruth(const techniques::Scene& scene, gi::Basis basis) {
+ProbeSweepTruth probeTruth(const techniques::Scene& scene, gi::Basis basis, uint32_t bounces) {
   ProbeSweepTruth t;
   t.layout = cameraSector(scene);
   const truth::SceneTracer tracer(scene);
@@ -60,7 +61,7 @@ ProbeSweepTruth probeTruth(const techniques::Scene& scene, gi::Basis basis) {
     for (size_t h = 0; h < std::size(kHoursCompared); ++h) {
       const techniques::SunSky sun = techniques::sunSky(kHoursCompared[h] * gi::kHourStep, scene.latitudeDegrees, scene.dayOfYear);
       const truth::BounceEstimate e = truth::sunBounce(tracer, probePosition(t.layout, cells[i]), directions,
-                                                       sun.sunDirection, 30, kSamples, cells[i] * 8 + h);
+                                                       sun.sunDirection, 30, kSamples, cells[i] * 8 + h, bounces);
       for (size_t d = 0; d < directions.size(); ++d) {
         const size_t k = (i * std::size(kHoursCompared) + h) * directions.size() + d;
         t.values[k] = e.irradiance[d].x + e.irradiance[d].y + e.irradiance[d].z;

@@ -20,7 +20,8 @@ struct ProbeSweepTruth {
   double noise = 0;                    // the reference's mean standard error, in that unit
   double msPerProbe = 0;
 };
-ProbeSweepTruth probeTruth(const techniques::Scene& scene, techniques::gi::Basis basis);
+// bounces: of the sun's light in the reference (truth::sunBounce), the truth point's gi.bounces.
+ProbeSweepTruth probeTruth(const techniques::Scene& scene, techniques::gi::Basis basis, uint32_t bounces);
 // A point: the bake at the tier, its time and its error against the reference.
 nlohmann::json probePoint(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
                 const ProbeSweepTruth& truth);

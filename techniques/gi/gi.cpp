@@ -278,6 +278,17 @@ std::vector<Sweep> sweeps() {
            .truth = {.label = "embree"},
            .truthNote = truth,
            .compare = SweepCompare::ProbeIrradiance},
+          {.name = "gi.bounces",
+           .description = "the sun's light bounced once (as shipped) or twice (next-gen: what the probe sees lit by "
+                          "its own first bounce), against a two-bounce reference, at half floats",
+           .baseTier = "current-gen",
+           .points = {{.label = "1 (as shipped)", .sets = {"gi.storage=rgba16f"}},
+                      {.label = "2 (next-gen)", .sets = {"gi.storage=rgba16f", "gi.bounces=2"}}},
+           .truth = {.label = "embree, two bounces", .sets = {"gi.bounces=2"}},
+           .truthNote = "Embree (platforms/truth, sunBounce with bounces = 2): the same triangles, albedos and sun, "
+                        "the first surfaces lit by the sun and by its bounce traced at them, 4096 cosine-weighted paths "
+                        "per direction at every 4th probe of the camera's sector, at 9:00, 12:00 and 15:00",
+           .compare = SweepCompare::ProbeIrradiance},
           // The whole technique per pixel: placement, bake, storage, basis, the bilinear blend and
           // the height fade against the bounce traced at each pixel's own surface.
           {.name = "gi.basis",
