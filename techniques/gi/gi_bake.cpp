@@ -154,6 +154,10 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
     throw Error("bake: SH L2 coefficients need half-float storage (gi.storage = rgba16f), not 8-bit");
   if (settings.bounces < 1 || settings.bounces > 2)
     throw Error("bake: " + std::to_string(settings.bounces) + " bounces (gi.bounces is 1 or 2)");
+  // 8-bit normalized storage holds [0, 1]: one bounce of a unit sun stays within it (E <= albedo
+  // <= 1, the talk's reason to normalize), two bounces need not (E <= albedo (1 + albedo)).
+  if (settings.bounces == 2 && settings.storage == Storage::Rgba8)
+    throw Error("bake: two bounces (gi.bounces = 2) can exceed 8-bit normalized storage's [0, 1]: they need half floats (gi.storage = rgba16f)");
   if (settings.sky && settings.storage == Storage::Rgba8)
     throw Error("bake: the sky's light (gi.sky = probes) is HDR and needs half-float storage (gi.storage = rgba16f), not 8-bit");
   if (!device.caps().compute || !device.caps().storageBuffers)

@@ -814,6 +814,37 @@ TEST_P(GiTest, StreetSecondBounceMatchesTheEmbreeReference) {
   EXPECT_LT(errTwo, errOne / 2);
 }
 
+// 8-bit storage against half floats on the street's bake, hour by hour, from the dimmest hour with
+// the sun up to noon: the probes hold irradiance per unit sun (normalized), so the 8-bit step is
+// the same 1/255 of a unit sun at every hour and the quantization error of the de-normalized light
+// scales with the sun: every stored value within half a step (plus half floats' own rounding).
+// Printed per hour for the README; two bounces in 8 bits are refused (they can exceed 1).
+TEST_P(GiTest, EightBitQuantizationAtDimAndBrightSuns) {
+  if (GetParam() != "vulkan") GTEST_SKIP() << "on vulkan; the others agree with it";
+  const Scene s = street();
+  const ProbeFile f8 = bakeProbes(*device_, s, streetProbes(), {.storage = Storage::Rgba8});
+  const ProbeFile f16 = bakeProbes(*device_, s, streetProbes(), {.storage = Storage::Rgba16F});
+  for (uint32_t h = 0; h < kHours; ++h) {
+    const SunSky sun = sunSky(h * kHourStep, s.latitudeDegrees, s.dayOfYear);
+    if (sun.sunDirection.y <= 0) continue;
+    double worstSteps = 0, sumAbs = 0, sum = 0;
+    for (uint32_t cell = 0; cell < f8.layout.probeY.size(); ++cell) {
+      if (std::isnan(f8.layout.probeY[cell])) continue;
+      for (uint32_t d = 0; d < f8.directions(); ++d)
+        for (uint32_t k = 0; k < 3; ++k) {
+          const double a = f8.irradiance[f8.index(cell, h, d) + k], b = f16.irradiance[f16.index(cell, h, d) + k];
+          worstSteps = std::max(worstSteps, std::abs(a - b) * 255);
+          sumAbs += std::abs(a - b) * sun.sunIlluminance[k], sum += b * sun.sunIlluminance[k];
+          ASSERT_LE(std::abs(a - b), 0.5 / 255 + 1e-3 * b + 1e-6) << "hour " << h * 3 << " cell " << cell;
+        }
+    }
+    std::printf("8-bit against half floats at %02u:00 (sun luminance %.3f): worst %.3f steps, mean error %.2f%% of the "
+                "de-normalized light\n",
+                h * 3, sun.sunLuminance, worstSteps, 100 * sumAbs / std::max(sum, 1e-12));
+  }
+  EXPECT_THROW(bakeProbes(*device_, s, streetProbes(), {.storage = Storage::Rgba8, .bounces = 2}), Error);
+}
+
 // next-gen's sky light against an independent reference: the street's probes baked with the sky
 // (SH L2, half floats, 16 x 16 faces as next-gen ships) against Embree's (truth::skyLight: the
 // same sky, triangles and albedos, the surfaces' own sky traced where the bake takes it
