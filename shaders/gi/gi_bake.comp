@@ -1,6 +1,6 @@
 #version 450
 // The GI bake's lighting and convolution (techniques/gi/gi_bake.cpp): one workgroup per probe
-// slot of a sector, for one hour. Each texel of the probe's six cube faces is lit by the sun
+// slot of a sector, for one slot (an hour, or the sky's). Each texel of the probe's six cube faces is lit by the sun
 // normalized to white unit illuminance (Lambert: albedo / pi x max(n . l, 0) x the sector's
 // shadow map), and its radiance added to the irradiance of each stored direction b:
 //   E(b) = sum over texels of L x max(w . b, 0) x dOmega,
@@ -24,9 +24,9 @@ layout(local_size_x = 64) in;
 layout(set = 0, binding = 0, std140) uniform BakeUniforms {
   mat4 sunViewProj;   // the sector's shadow map
   vec4 sunDirection;  // xyz toward the sun; w: 1 when the sun is up
-  vec4 params;        // x face size R, y values per colour (4, 6 or 9), z normal offset (m)
+  vec4 params;        // x face size R, y values per colour (4, 6 or 9), z normal offset (m), w the basis
   vec4 depth;         // x near, y far (the cube faces' perspective)
-  vec4 basis[6];      // the stored directions (fc3, ambient cube); params.w: 0 fc3, 1 cube, 2 SH L2
+  vec4 basis[6];      // the stored directions (fc3, ambient cube); params.w: 0 fc3, 1 cube, 2 SH L2 (gi.h Basis)
 } bake;
 layout(set = 0, binding = 1) uniform sampler2D probeAlbedo;  // rgb linear albedo, a front face
 layout(set = 0, binding = 2) uniform sampler2D probeNormal;  // xyz unit normal toward the probe
@@ -104,13 +104,11 @@ void main() {
       ivec2 texel = base + ivec2(face * R + tx, ty);
       float z = texelFetch(probeDepth, texel, 0).r;
       Texel t = texels[i];
-      vec3 L;
       if (z >= 1.0) {
         if (sky <= 0 || bounce) continue;
         // The sky's gradient (sky.h skyGradient): (1 - sqrt(y), sqrt(y)) above the horizon, (0.35, 0) below.
         float y = t.direction.y, s = sqrt(clamp(y, 0.0, 1.0));
-        L = vec3(y < 0.0 ? (sky == 1 ? 0.35 : 0.0) : (sky == 1 ? 1.0 - s : s));
-        accumulate(acc, t, L, dirs);
+        accumulate(acc, t, vec3(y < 0.0 ? (sky == 1 ? 0.35 : 0.0) : (sky == 1 ? 1.0 - s : s)), dirs);
         continue;
       }
       vec4 a = texelFetch(probeAlbedo, texel, 0);
