@@ -14,6 +14,7 @@ squall_add_shader_library(squall_conformance_shaders
     point_quads.geom
     color.frag mrt.frag blend_source.frag sample_fullscreen.frag sample_depth.frag
     sample_depth_compare.frag sample_lod.frag sample_array.frag sample_3d.frag mismatch.frag discard.frag
+    fragment_atomics.frag fragment_image_store.frag vertex_stores.vert sprite.vert sprite.frag
     storage_buffer.comp storage_image.comp atomic_append.comp write_indirect.comp
     indirect_groups.comp ubo_layout.comp ssbo_layout.comp push_constants.comp)
 
@@ -35,6 +36,8 @@ add_library(squall_conformance STATIC
   src/cases_layout.cpp
   src/cases_raster.cpp
   src/cases_sampling.cpp
+  src/cases_lines_points.cpp
+  src/cases_stores.cpp
   src/context.cpp
   src/helpers.cpp
   src/image_compare.cpp

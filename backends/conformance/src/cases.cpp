@@ -13,6 +13,8 @@ const std::vector<Case>& cases() {
     registerLayoutCases(out);
     registerCopyCases(out);
     registerErrorCases(out);
+    registerStoreCases(out);
+    registerLinePointCases(out);
     return out;
   }();
   return list;

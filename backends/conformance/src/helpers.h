@@ -81,5 +81,7 @@ void registerSamplingCases(std::vector<Case>& out);
 void registerLayoutCases(std::vector<Case>& out);
 void registerCopyCases(std::vector<Case>& out);
 void registerErrorCases(std::vector<Case>& out);
+void registerStoreCases(std::vector<Case>& out);      // cases_stores.cpp
+void registerLinePointCases(std::vector<Case>& out);  // cases_lines_points.cpp
 
 }  // namespace squall::conformance

@@ -134,10 +134,13 @@ rhi::Capabilities capabilities() {
   rhi::Capabilities c;
   // What the backend executes today: compute (any workgroup size, shared memory, barriers,
   // atomics on buffers and images), draws of triangles (vertex + fragment), indirect commands,
-  // geometry shaders emitting triangle strips, sampling, copies, fills and host access. Not yet:
-  // rasterized lines and points (linesAndPoints stays false), storage writes from vertex and
-  // fragment shaders.
+  // geometry shaders, sampling, copies, fills and host access; storage writes and atomics from
+  // vertex, geometry and fragment shaders (helper lanes write nothing: shader.h's
+  // detail::helperInvocation); lines (the diamond-exit rule) and points (raster/lines_points.cpp).
   c.compute = true;
+  c.vertexStores = true;
+  c.fragmentStores = true;
+  c.linesAndPoints = true;
   c.geometryShader = true;
   c.storageBuffers = true;
   c.drawIndirect = true;
@@ -183,6 +186,7 @@ rhi::Capabilities capabilities() {
   l.maxSharedMemory = 32768;
   l.maxGeometryOutputVertices = 256;
   l.maxViewportSize = 16384;
+  l.pointSizeRange = {raster::kMinPointSize, raster::kMaxPointSize};
   l.timestampPeriodNs = 1;
   return c;
 }
@@ -229,8 +233,7 @@ class CpuDriver final : public be::Driver {
   std::unique_ptr<be::PipelineObject> createGraphicsPipeline(const rhi::GraphicsPipelineDesc& desc, be::ShaderObject* vs,
                                                              be::ShaderObject* gs, be::ShaderObject* fs,
                                                              std::span<const rhi::BindingInfo>, uint32_t) override {
-    // Rasterized primitives are triangles only: the rhi refuses pipelines that rasterize lines
-    // or points here (Capabilities::linesAndPoints is false).
+    // Triangles, lines and points, from the topology or a geometry shader's output (raster/).
     auto p = std::make_unique<CpuPipeline>();
     p->vs = static_cast<CpuShader*>(vs);
     p->fs = static_cast<CpuShader*>(fs);

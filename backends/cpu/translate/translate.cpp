@@ -433,6 +433,21 @@ class SquallCpp : public CompilerCPP {
   // 1 }, ... };` did not compile). One more pair of braces is the std::array's own aggregate
   // (C++20 [dcl.init.aggr]); the rest as SPIRV-Cross stores.
   void emit_store_statement(uint32_t lhs, uint32_t rhs) override {
+    // A helper invocation's stores have no effect (Vulkan spec, "Helper Invocations": "Stores
+    // and atomics performed by helper invocations must not have any effect on memory"): in a
+    // fragment shader a store to a storage buffer is guarded by gl_HelperInvocation (atomics
+    // and imageStore check it in the runtime, shader.h / images.h).
+    if (get_execution_model() == ExecutionModelFragment &&
+        get_expression_effective_storage_class(lhs) == StorageClassStorageBuffer) {
+      statement("if (!gl_HelperInvocation)");
+      begin_scope();
+      storeStatement(lhs, rhs);
+      end_scope();
+      return;
+    }
+    storeStatement(lhs, rhs);
+  }
+  void storeStatement(uint32_t lhs, uint32_t rhs) {
     const auto* c = maybe_get<SPIRConstant>(rhs);
     if (c && !get<SPIRType>(c->constant_type).array.empty()) {
       statement(to_dereferenced_expression(lhs), " = { ", to_expression(rhs), " };");

@@ -145,6 +145,10 @@ GLDriver::GLDriver(const rhi::DeviceDesc& desc, bool gl45) : ctx_(std::make_shar
   gl.Enable(GL_FRAMEBUFFER_SRGB);           // Vulkan always encodes sRGB attachments
   gl.Enable(GL_TEXTURE_CUBE_MAP_SEAMLESS);  // Vulkan's cube sampling is seamless
   gl.Enable(GL_PROGRAM_POINT_SIZE);         // point size from gl_PointSize, as in Vulkan
+  // gl_PointCoord's t grows with the framebuffer row, as Vulkan's does: framebuffer row 0 is
+  // GL's window y = 0 here (gl_internal.h), so the sprite origin is GL's lower left (GL 4.6,
+  // "Point Rasterization": t = 1/2 + (y_f + 1/2 - y_w) / size with LOWER_LEFT).
+  gl.PointParameteri(GL_POINT_SPRITE_COORD_ORIGIN, GL_LOWER_LEFT);
   gl.Enable(GL_SCISSOR_TEST);               // Vulkan always scissors
   gl.ProvokingVertex(GL_FIRST_VERTEX_CONVENTION);  // flat outputs from the first vertex, as in Vulkan
   if (gl45) gl.ClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);  // origin: see gl_internal.h

@@ -213,6 +213,9 @@ void fillCaps(Context& ctx, rhi::Capabilities& caps) {
   l.maxViewportSize = uint32_t(std::min(dims[0], dims[1]));
   caps.geometryShader = l.maxGeometryOutputVertices > 0;
   caps.linesAndPoints = true;  // core since GL 1.0
+  GLfloat pointSizes[2] = {1, 1};
+  gl.GetFloatv(GL_POINT_SIZE_RANGE, pointSizes);  // core profile: no ALIASED_ range
+  l.pointSizeRange = {pointSizes[0], pointSizes[1]};
 
   GLint bits = 0;
   gl.GetQueryiv(GL_TIMESTAMP, GL_QUERY_COUNTER_BITS, &bits);

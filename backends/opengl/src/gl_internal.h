@@ -66,7 +66,7 @@ namespace rb = rhi::backend;
   X(DepthFunc) X(CullFace) X(FrontFace) X(BlendFuncSeparate) X(BlendEquationSeparate) X(PolygonOffset) \
   X(DrawArraysInstanced) X(DrawElementsInstancedBaseVertex)                                        \
   X(GenQueries) X(DeleteQueries) X(QueryCounter) X(GetQueryObjectui64v) X(GetQueryiv)              \
-  X(FenceSync) X(ClientWaitSync) X(DeleteSync) X(ProvokingVertex)
+  X(FenceSync) X(ClientWaitSync) X(DeleteSync) X(ProvokingVertex) X(PointParameteri)
 
 #define SQ_GL_CORE45(X)                                                                              \
   X(BufferStorage) X(MapBufferRange) X(UnmapBuffer) X(ClearBufferSubData) X(TexStorage2D) X(TexStorage3D) \

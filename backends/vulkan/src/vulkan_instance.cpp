@@ -225,6 +225,7 @@ std::shared_ptr<Context> createContext(const rhi::DeviceDesc& desc, rhi::DeviceI
   lim.maxSharedMemory = L.maxComputeSharedMemorySize;
   lim.maxGeometryOutputVertices = enabled.geometryShader ? L.maxGeometryOutputVertices : 0;
   lim.maxViewportSize = L.maxViewportDimensions[0];
+  lim.pointSizeRange = {L.pointSizeRange[0], L.pointSizeRange[1]};
   lim.timestampPeriodNs = caps.timestamps ? static_cast<double>(L.timestampPeriod) : 0.0;
 
   fillFormatCaps(*ctx, caps);

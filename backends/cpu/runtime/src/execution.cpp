@@ -100,6 +100,8 @@ void setInvocation(const char* kind, glm::ivec3 id, bool helper) {
 
 namespace detail {
 
+bool helperInvocation() { return tl.helper; }
+
 size_t boundBytesFrom(const void* p) {
   const auto* b = static_cast<const std::byte*>(p);
   if (!tl.bindings) return 0;

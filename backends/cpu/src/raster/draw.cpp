@@ -47,8 +47,7 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
   const raster::VertexShading vertices(d);
   if (d.empty()) return;
   const rhi::Topology topology = d.pipeline.desc.topology;
-  if (!d.gs && topology != rhi::Topology::Triangles && topology != rhi::Topology::TriangleStrip)
-    throw Error("cpu backend: pipeline '" + d.pipeline.name + "': only triangle topologies are rasterized yet");
+  const bool linesOrPoints = topology != rhi::Topology::Triangles && topology != rhi::Topology::TriangleStrip;
 
   const raster::SampleOps samples(d);
   raster::Binner binner(d, samples);
@@ -56,6 +55,8 @@ void CpuEncoder::runDraw(const DrawState& s, const DrawCall& call) {
     raster::VertexArray shaded = vertices.shade(instance);
     if (d.gs)
       raster::shadeGeometry(d, vertices, shaded, binner);
+    else if (linesOrPoints)
+      raster::assembleLinesAndPoints(d, vertices, shaded, binner);
     else
       raster::assembleTriangles(d, vertices, shaded, binner);
     binner.retain(std::move(shaded));

@@ -14,21 +14,33 @@ namespace {
 
 constexpr uint32_t kGeometryWave = 16384;  // input primitives whose output is held at a time
 
-// Where EmitVertex() puts a vertex: the current strip, and the triangles it has completed.
+// Where EmitVertex() puts a vertex: the current strip, and the triangles it has completed (line
+// strips: the lines, as (a, b, b); points: each point, as (p, p, p); lines_points.cpp).
 struct StripSink {
   const ShaderModule& gsm;
   const std::vector<Slot>& outputs;
   std::byte* at;
   std::vector<Vertex> strip;
   VertexArray& triangles;  // 3 vertices each
+  rhi::GeometryOutput kind;
+  int32_t pointSizeSlot;
 
   void emit() {
     Vertex v;
     v.w[0] = gsm.geometry(at)->gl_Position;
     for (const Slot& o : outputs) std::memcpy(static_cast<void*>(&v.w[1 + o.location]), at + o.offset, o.bytes);
+    if (pointSizeSlot >= 0) v.w[size_t(pointSizeSlot)] = glm::vec4(gsm.geometry(at)->gl_PointSize, 0, 0, 0);
     strip.push_back(v);
     const size_t k = strip.size();
-    if (k >= 3) {
+    if (kind == rhi::GeometryOutput::Points) {
+      for (int i = 0; i < 3; ++i) triangles.append(strip[k - 1].w.data());
+    } else if (kind == rhi::GeometryOutput::LineStrip) {
+      if (k >= 2) {
+        triangles.append(strip[k - 2].w.data());
+        triangles.append(strip[k - 1].w.data());
+        triangles.append(strip[k - 1].w.data());
+      }
+    } else if (k >= 3) {
       // Strip triangle i: (i, i+1, i+2), odd ones (i, i+2, i+1); provoking vertex i.
       const size_t i = k - 3;
       triangles.append(strip[i].w.data());
@@ -42,7 +54,8 @@ struct StripSink {
 void runGeometry(const Draw& d, InvocationStorage& gsInv, const VertexRef* in, uint32_t n, uint32_t primitive,
                  VertexArray& triangles) {
   const ShaderModule& gsm = *d.gs;
-  StripSink g{gsm, d.resolved.gsOut, gsInv.at, {}, triangles};
+  StripSink g{gsm, d.resolved.gsOut, gsInv.at, {}, triangles, d.pipeline.gs->reflection.geometryOutput,
+              d.resolved.pointSizeSlot};
   const squall::cpu::GeometrySink sink{[](void* c) { static_cast<StripSink*>(c)->emit(); },
                                        [](void* c) { static_cast<StripSink*>(c)->strip.clear(); }, &g};
   for (uint32_t inv = 0; inv < d.pipeline.gs->reflection.geometryInvocations; ++inv) {
@@ -88,7 +101,15 @@ void shadeGeometry(const Draw& d, const VertexShading& vertices, const VertexArr
       }
       // The chunk's triangles, then, in the order the shader emitted them.
       const VertexArray& g = out.generated;
-      for (size_t j = 0; j + 2 < g.size(); j += 3) assembleTriangle(d, g[j], g[j + 1], g[j + 2], out);
+      const rhi::GeometryOutput kind = d.pipeline.gs->reflection.geometryOutput;
+      for (size_t j = 0; j + 2 < g.size(); j += 3) {
+        if (kind == rhi::GeometryOutput::Points)
+          assemblePoint(d, g[j], out);
+        else if (kind == rhi::GeometryOutput::LineStrip)
+          assembleLine(d, g[j], g[j + 1], out);
+        else
+          assembleTriangle(d, g[j], g[j + 1], g[j + 2], out);
+      }
     });
   }
 }

@@ -79,6 +79,9 @@ ResolvedPipeline resolvePipeline(const rhi::GraphicsPipelineDesc& desc, const Cp
   if (fs) r.fsIn = slotsOf(*fs->module, fs->reflection.inputs, false);
   r.varyings = std::max(
       {varyingCount(gs ? r.gsOut : r.vsOut), varyingCount(gs ? r.gsIn : r.fsIn), gs ? varyingCount(r.fsIn) : 0u});
+  // Points carry their gl_PointSize to the rasterizer in one more vec4 (lines_points.cpp).
+  if (gs ? gs->reflection.geometryOutput == rhi::GeometryOutput::Points : desc.topology == rhi::Topology::Points)
+    r.pointSizeSlot = int32_t(1 + r.varyings++);
 
   {
     InvocationStorage probe(vsm);

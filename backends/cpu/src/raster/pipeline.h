@@ -20,6 +20,8 @@ namespace raster {
 
 // The most locations a vertex carries between stages (higher ones are not passed on).
 constexpr uint32_t kMaxVaryings = 16;
+// The point sizes rasterized (Limits::pointSizeRange): gl_PointSize is clamped to them.
+constexpr float kMinPointSize = 1, kMaxPointSize = 256;
 
 // Where a translated shader keeps one location of its inputs or outputs: a byte offset into
 // its invocation struct, the same for every invocation.
@@ -76,6 +78,9 @@ struct ResolvedPipeline {
   // Only targets the fragment shader writes (none without a fragment shader).
   std::vector<TargetOp> targets;
   DepthOp depth;
+  // Points (a point list, or a geometry shader's points): the vertex's vec4 that carries
+  // gl_PointSize (in x), 1 + the varyings the stages pass (varyings counts it); -1: none.
+  int32_t pointSizeSlot = -1;
 };
 
 ResolvedPipeline resolvePipeline(const rhi::GraphicsPipelineDesc& desc, const CpuShader& vs, const CpuShader* gs,

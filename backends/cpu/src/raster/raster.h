@@ -6,6 +6,8 @@
 //   assembly.cpp           primitives -> clipped, culled, set-up triangles, in chunks
 //   binning.cpp            triangles -> batches -> the tiles each touches; tiles in parallel
 //   rasterization.cpp      a triangle in a tile -> covered 2x2 quads -> fragment shading
+//   lines_points.cpp       line and point topologies: assembly, clipping, the diamond-exit and
+//                          point-square coverage rules, their fragments shaded in quads
 //   per_sample.cpp         a shaded sample -> depth test and write, blending, write masks
 //
 // Determinism: primitives are assembled in parallel chunks but queued in primitive order, and
@@ -31,7 +33,7 @@ namespace squall::backends::cpu::raster {
 using VertexRef = const glm::vec4*;
 
 struct Vertex {
-  std::array<glm::vec4, 1 + kMaxVaryings> w{};
+  std::array<glm::vec4, 2 + kMaxVaryings> w{};  // + 1: a point's size (ResolvedPipeline::pointSizeSlot)
 };
 
 class VertexArray {
@@ -81,13 +83,20 @@ struct Draw {
   bool empty() const { return x0 >= x1 || y0 >= y1; }
 };
 
+// What a set-up primitive is: a triangle, or (lines_points.cpp) a line from v[0] to v[1] or a
+// point at v[0].
+enum class PrimitiveKind : uint8_t { Triangle, Line, Point };
+
 // A triangle after clipping and culling, waiting for its batch to be rasterized. Its vertices
-// live in the draw's vertex storage until the batch is flushed.
+// live in the draw's vertex storage until the batch is flushed. Lines and points travel the
+// same way (kind), so that every primitive of a draw is rasterized in primitive order.
 struct SetupTriangle {
   VertexRef v[3];
   VertexRef provoking;
   bool front;
   int32_t bx0, by0, bx1, by1;  // pixel bounds (inclusive, one pixel of margin)
+  PrimitiveKind kind = PrimitiveKind::Triangle;
+  float pointSize = 1;  // points: gl_PointSize clamped to the device's range
 };
 
 // A chunk of consecutive primitives, assembled on one thread: its triangles, and the vertices
@@ -142,6 +151,12 @@ void assembleInChunks(const Draw& d, Binner& binner, uint32_t items, const Assem
 // The triangles of an instance drawn without a geometry shader.
 void assembleTriangles(const Draw& d, const VertexShading& vertices, const VertexArray& shaded, Binner& binner);
 
+// lines_points.cpp: the line and point primitives of an instance drawn without a geometry
+// shader (clipped, set up and queued like triangles).
+void assembleLinesAndPoints(const Draw& d, const VertexShading& vertices, const VertexArray& shaded, Binner& binner);
+void assembleLine(const Draw& d, VertexRef a, VertexRef b, Assembly& out);
+void assemblePoint(const Draw& d, VertexRef p, Assembly& out);
+
 // geometry_shading.cpp: the geometry shader over an instance's primitives, in waves.
 void shadeGeometry(const Draw& d, const VertexShading& vertices, const VertexArray& shaded, Binner& binner);
 
@@ -171,6 +186,8 @@ class TileRasterizer {
   // Rasterizes a triangle inside the tile [x0, x1) x [y0, y1) (even-aligned: quads never
   // straddle tiles).
   void rasterize(const SetupTriangle& tri, int32_t x0, int32_t y0, int32_t x1, int32_t y1);
+  // A line or a point in the same tile (lines_points.cpp).
+  void rasterizeLineOrPoint(const SetupTriangle& prim, int32_t x0, int32_t y0, int32_t x1, int32_t y1);
 
  private:
   const Draw& d_;

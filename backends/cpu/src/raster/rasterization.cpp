@@ -169,6 +169,7 @@ TileRasterizer::TileRasterizer(const Draw& d, const SampleOps& samples) : d_(d),
 TileRasterizer::~TileRasterizer() = default;
 
 void TileRasterizer::rasterize(const SetupTriangle& tri, int32_t x0, int32_t y0, int32_t x1, int32_t y1) {
+  if (tri.kind != PrimitiveKind::Triangle) return rasterizeLineOrPoint(tri, x0, y0, x1, y1);  // lines_points.cpp
   ScreenTriangle t;
   if (!setup(d_, tri, x0, y0, x1, y1, t)) return;
   const Edge* edges = t.edges;

@@ -93,8 +93,9 @@ VertexShading::VertexShading(const Draw& d) : d_(d) {
   }
 
   // The post-transform cache: a dense table over the draw's index range. Where the indices
-  // span too wide a range for one, every position is shaded (a vertex shader has no side
-  // effects the result could depend on).
+  // span too wide a range for one, every position is shaded (a vertex shader's stores and
+  // atomics may run any number of times per vertex: Vulkan spec, "Vertex Shaders", "may be
+  // invoked more than once" for a vertex; vertex_stores.vert's are idempotent).
   if (call.indexed && call.count > 0) {
     const auto [lo, hi] = std::minmax_element(indices_.begin(), indices_.end());
     const uint64_t range = uint64_t(*hi) - *lo + 1;
@@ -140,6 +141,7 @@ void VertexShading::shadeVertex(InvocationStorage& inv, uint32_t vertexIndex, ui
   out[0] = vi.gl_Position;
   for (const Slot& o : d_.resolved.vsOut)
     std::memcpy(static_cast<void*>(&out[1 + o.location]), inv.at + o.offset, o.bytes);
+  if (d_.resolved.pointSizeSlot >= 0) out[d_.resolved.pointSizeSlot] = glm::vec4(vi.gl_PointSize, 0, 0, 0);
   vsm.destroy(inv.at);
 }
 

@@ -347,6 +347,9 @@ struct Limits {
   uint32_t maxSharedMemory = 0;
   uint32_t maxGeometryOutputVertices = 0;
   uint32_t maxViewportSize = 0;
+  // The point sizes rasterized: gl_PointSize is clamped to [min, max] (Vulkan's pointSizeRange,
+  // GL's POINT_SIZE_RANGE); {1, 1} where points are not rasterized.
+  std::array<float, 2> pointSizeRange{1, 1};
   double timestampPeriodNs = 0;  // 0: no timestamps
 };
 

@@ -60,6 +60,7 @@ glm::vec<4, T> imageLoad(const Image<T, K>& img, typename Image<T, K>::Coord c) 
 
 template <class T, rhi::TextureType K>
 void imageStore(const Image<T, K>& img, typename Image<T, K>::Coord c, glm::vec<4, T> v) {
+  if (detail::helperInvocation()) return;  // a helper's store has no effect (Vulkan spec, "Helper Invocations")
   std::byte* p = detail::imageTexel(*img.b, Image<T, K>::c3(c), "imageStore");
   if (!p) return;
   if constexpr (std::is_same_v<T, float>)

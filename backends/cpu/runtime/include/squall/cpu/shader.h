@@ -59,6 +59,11 @@ void* scratch(size_t bytes);
 // (lanes: 0 top-left, 1 top-right, 2 bottom-left, 3 bottom-right), in lockstep; `lane` gets
 // this invocation's lane. Only in fragment shaders (execution.cpp).
 void quadExchange(const void* mine, void* all, size_t bytes, uint32_t& lane);
+// Whether the calling invocation is a helper (a quad's lane outside the primitive, run for
+// derivatives only; execution.cpp, from setInvocation). Its stores and atomics have no effect
+// (Vulkan spec, "Helper Invocations"): atomics below and imageStore (images.h) check it; the
+// translator guards a fragment shader's storage-buffer stores by gl_HelperInvocation.
+bool helperInvocation();
 
 template <class T>
 T& absorb() {
@@ -240,6 +245,8 @@ struct FragmentInvocation {
   float gl_FragDepth = 0;
   bool gl_HelperInvocation = false;
   int32_t gl_PrimitiveID = 0;
+  // A point's sprite coordinate (Vulkan spec, "Basic Point Rasterization"); set for points only.
+  glm::vec2 gl_PointCoord{0.5f};
   // Set by `discard` in the entry point, which then returns (see Discard).
   bool gl_SquallDiscarded = false;
   // Derivatives across the invocation's 2x2 quad (fine: per row / per column of the quad).
@@ -344,28 +351,36 @@ using namespace glm;
 
 template <class T>
 T atomicAdd(T& mem, T v) {
+  // A helper invocation's atomic has no effect; what it returns is undefined (Vulkan spec,
+  // "Helper Invocations"): here the current value.
+  if (detail::helperInvocation()) return std::atomic_ref<T>(mem).load();
   return std::atomic_ref<T>(mem).fetch_add(v);
 }
 template <class T>
 T atomicAnd(T& mem, T v) {
+  if (detail::helperInvocation()) return std::atomic_ref<T>(mem).load();  // no effect
   return std::atomic_ref<T>(mem).fetch_and(v);
 }
 template <class T>
 T atomicOr(T& mem, T v) {
+  if (detail::helperInvocation()) return std::atomic_ref<T>(mem).load();  // no effect
   return std::atomic_ref<T>(mem).fetch_or(v);
 }
 template <class T>
 T atomicXor(T& mem, T v) {
+  if (detail::helperInvocation()) return std::atomic_ref<T>(mem).load();  // no effect
   return std::atomic_ref<T>(mem).fetch_xor(v);
 }
 template <class T>
 T atomicExchange(T& mem, T v) {
+  if (detail::helperInvocation()) return std::atomic_ref<T>(mem).load();  // no effect
   return std::atomic_ref<T>(mem).exchange(v);
 }
 template <class T>
 T atomicMin(T& mem, T v) {
   std::atomic_ref<T> a(mem);
   T old = a.load();
+  if (detail::helperInvocation()) return old;  // no effect (detail::helperInvocation)
   while (v < old && !a.compare_exchange_weak(old, v)) {
   }
   return old;
@@ -374,6 +389,7 @@ template <class T>
 T atomicMax(T& mem, T v) {
   std::atomic_ref<T> a(mem);
   T old = a.load();
+  if (detail::helperInvocation()) return old;  // no effect (detail::helperInvocation)
   while (v > old && !a.compare_exchange_weak(old, v)) {
   }
   return old;
@@ -443,6 +459,7 @@ vec<L, float, Q> atan(const vec<L, float, Q>& y, const vec<L, float, Q>& x) {
 
 template <class T>
 T atomicCompSwap(T& mem, T compare, T v) {
+  if (detail::helperInvocation()) return std::atomic_ref<T>(mem).load();  // no effect
   std::atomic_ref<T>(mem).compare_exchange_strong(compare, v);
   return compare;
 }
