@@ -87,6 +87,7 @@ Result lines(Context& ctx) {
       {2.25, 6.25, 10.25, 14.25},        // 45 degrees, through the centres
       {12, 14 + third, 21, 17 + third},  // x-major, slope 1/3
       {30 - third, 13, 27 - third, 22},  // y-major, slope -1/3 in x per row
+      {22.5, 9.5, 28.5, 9.5},            // ends on pixel centres: the first pixel's, not the last's
   };
   const std::vector<std::array<double, 2>> strip{{2, 18 + third}, {12, 18 + third}, {21, 21 + third}};
   std::vector<ColorVertex> verts;
@@ -97,8 +98,19 @@ Result lines(Context& ctx) {
   }
   const uint32_t stripFirst = uint32_t(verts.size());
   for (const auto& p : strip) verts.push_back(vertexAt(p[0], p[1], w, h, c));
+  // Drawn on its own target: the line above right to left. By the diamond-exit rule its first
+  // pixel is 28 and 22 is not produced (p_b is inside 22's diamond); a width-1 rectangle (strict
+  // lines: lavapipe) has its centre-on-edge ties at both ends decided by the polygon rule instead,
+  // giving 22..27 in either direction. Both rules are Vulkan's ("Basic Line Segment
+  // Rasterization" allows non-strict lines to follow the Bresenham rule): tolerance 2 pixels,
+  // the two end pixels.
+  const Segment reversed{28.5, 10.5, 22.5, 10.5};
+  const uint32_t reversedFirst = uint32_t(verts.size());
+  verts.push_back(vertexAt(reversed.ax, reversed.ay, w, h, c));
+  verts.push_back(vertexAt(reversed.bx, reversed.by, w, h, c));
 
   rhi::Texture target = renderTarget(ctx, Format::RGBA8Unorm, w, h, "lines-target");
+  rhi::Texture reversedTarget = renderTarget(ctx, Format::RGBA8Unorm, w, h, "lines-reversed");
   rhi::Buffer vb = vertexBuffer(ctx, verts, "lines-vertices");
   rhi::Pipeline listPipeline = colorPipeline(ctx, rhi::Topology::Lines, kAdd, {}, "lines-list");
   rhi::Pipeline stripPipeline = colorPipeline(ctx, rhi::Topology::LineStrip, kAdd, {}, "lines-strip");
@@ -109,6 +121,11 @@ Result lines(Context& ctx) {
   cmd.draw(stripFirst);
   cmd.setPipeline(stripPipeline);
   cmd.draw(uint32_t(strip.size()), 1, stripFirst);
+  cmd.endRenderPass();
+  cmd.beginRenderPass({.name = "lines-reversed", .colors = {{.texture = reversedTarget, .clear = {0, 0, 0, 0}}}});
+  cmd.setPipeline(listPipeline);
+  cmd.setVertexBuffer(0, vb);
+  cmd.draw(2, 1, reversedFirst);
   cmd.endRenderPass();
   ctx.submitAndWait(std::move(cmd));
 
@@ -123,6 +140,12 @@ Result lines(Context& ctx) {
                                return V{n * 64 / 255.0, 0, 0, 0};
                              }),
                    "line pixels (R = 64 x the lines producing the pixel)");
+  const Image expectedReversed = makeExpected(w, h, 4, [&](uint32_t x, uint32_t y) {
+    return V{diamondExit(reversed, x, y) ? 64 / 255.0 : 0, 0, 0, 0};
+  });
+  ctx.compareImage(ctx.device().readTexture(reversedTarget), expectedReversed,
+                   {.threshold = 0, .budget = 2, .unit = Unit::Native},
+                   "a line ending on pixel centres, right to left");
   return ctx.result();
 }
 
