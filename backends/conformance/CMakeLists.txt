@@ -11,7 +11,7 @@ squall_add_shader_library(squall_conformance_shaders
   SOURCES
     pos_color.vert position.vert fullscreen.vert instanced.vert grid_quads.vert pulled_quads.vert
     points.vert mismatch.vert
-    point_quads.geom
+    point_quads.geom strip_lines.geom sized_points.geom
     color.frag mrt.frag blend_source.frag sample_fullscreen.frag sample_depth.frag
     sample_depth_compare.frag sample_lod.frag sample_array.frag sample_3d.frag mismatch.frag discard.frag
     fragment_atomics.frag fragment_image_store.frag vertex_stores.vert sprite.vert sprite.frag

@@ -255,12 +255,62 @@ Result points(Context& ctx) {
   return ctx.result();
 }
 
+// strip_lines.geom turns each of two points into a two-segment line strip (10 pixels right,
+// then 9 right and 3 down), on 32x16 with additive blending of 64/255 as in `lines`: a
+// geometry shader's line strips rasterize by the same rule (the points placed as `lines` places
+// its strip, where strict rectangles give the same pixels). Exact.
+Result geometryLineStrips(Context& ctx) {
+  ctx.require(ctx.caps().geometryShader, "geometry shaders");
+  ctx.require(ctx.caps().linesAndPoints, "rasterized lines and points");
+  ctx.requireFormat(Format::RGBA8Unorm, rhi::kFormatRenderTarget | rhi::kFormatBlend, "a blended colour attachment");
+  const uint32_t w = 32, h = 16;
+  const double third = 1.0 / 3.0;
+  const std::vector<std::array<double, 2>> starts{{2, 3 + third}, {4, 10 + third}};
+  std::vector<ColorVertex> verts;
+  for (const auto& p : starts) verts.push_back(vertexAt(p[0], p[1], w, h, {unorm8(64), 0, 0, 0}));
+  rhi::Texture target = renderTarget(ctx, Format::RGBA8Unorm, w, h, "geometry-lines-target");
+  rhi::Buffer vb = vertexBuffer(ctx, verts, "geometry-lines-points");
+  rhi::Pipeline p =
+      ctx.pipeline(rhi::GraphicsPipelineDesc{.vertex = ctx.shader("points.vert"),
+                                             .geometry = ctx.shader("strip_lines.geom"),
+                                             .fragment = ctx.shader("color.frag"),
+                                             .vertexLayout = colorVertexLayout(),
+                                             .topology = rhi::Topology::Points,
+                                             .colorTargets = {{.format = Format::RGBA8Unorm, .blend = kAdd}},
+                                             .name = "geometry-lines"});
+  const std::array<float, 2> pixel{2.0f / w, 2.0f / h};
+  rhi::CommandList cmd = ctx.device().commands("geometry_line_strips");
+  cmd.beginRenderPass({.name = "geometry_line_strips", .colors = {{.texture = target, .clear = {0, 0, 0, 0}}}});
+  cmd.setPipeline(p);
+  cmd.setVertexBuffer(0, vb);
+  cmd.pushConstants(pixel);
+  cmd.draw(uint32_t(verts.size()));
+  cmd.endRenderPass();
+  ctx.submitAndWait(std::move(cmd));
+  std::vector<Segment> segments;
+  for (const auto& q : starts) {
+    segments.push_back({q[0], q[1], q[0] + 10, q[1]});
+    segments.push_back({q[0] + 10, q[1], q[0] + 19, q[1] + 3});
+  }
+  ctx.compareExact(ctx.device().readTexture(target),
+                   makeImage(Format::RGBA8Unorm, w, h,
+                             [&](uint32_t x, uint32_t y) {
+                               uint32_t n = 0;
+                               for (const Segment& sg : segments) n += diamondExit(sg, x, y) ? 1 : 0;
+                               return V{n * 64 / 255.0, 0, 0, 0};
+                             }),
+                   "geometry-shader line strip pixels");
+  return ctx.result();
+}
+
 }  // namespace
 
 void registerLinePointCases(std::vector<Case>& out) {
   out.push_back({"lines", "line lists and strips of every direction by the diamond-exit rule", lines});
   out.push_back({"line_attributes", "perspective-correct attributes along a line, depth-tested lines", lineAttributes});
   out.push_back({"points", "point lists of gl_PointSize 1 to 4 and their gl_PointCoord", points});
+  out.push_back(
+      {"geometry_line_strips", "a geometry shader's line strips by the diamond-exit rule", geometryLineStrips});
 }
 
 }  // namespace squall::conformance

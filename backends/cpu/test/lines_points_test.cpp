@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <random>
 
 SQUALL_DECLARE_SHADER_LIBRARY(squall_conformance_shaders)
@@ -192,6 +193,104 @@ TEST(CpuPoints, RandomPointsCoverTheirClampedSquares) {
     }
   EXPECT_EQ(wrong, 0u) << first;
   EXPECT_GT(covered, 3000u) << "too few pixels covered for the comparison to mean much";
+}
+
+// Lines crossing the near plane (z from -1 to 1, w = 1: z >= 0 kept) and the far plane (z from 0
+// to 2: z <= w kept) are clipped halfway (Vulkan spec, "Primitive Clipping"): each keeps the
+// pixels of its inside half, by the rule, and a line wholly behind the near plane draws nothing.
+TEST(CpuLines, LinesAreClippedAtTheNearAndFarPlanes) {
+  auto d = test::validatedDevice("cpu");
+  const uint32_t w = 24, h = 8;
+  struct V {
+    float p[4], c[4];
+  };
+  auto at = [&](double x, double y, float z) {
+    return V{{float(x / w * 2 - 1), float(y / h * 2 - 1), z, 1}, {1.0f / 255, 0, 0, 0}};
+  };
+  const std::vector<V> verts{at(2, 2.5, -1), at(18, 2.5, 1), at(2, 5.5, 0),
+                             at(18, 5.5, 2), at(2, 6.5, -2), at(18, 6.5, -1)};
+  Buffer vb =
+      d->createBuffer({.size = verts.size() * sizeof(V), .usage = kBufferVertex, .name = "clip"}, bytesOf(verts));
+  Texture t = d->createTexture(
+      {.format = Format::RGBA8Unorm, .width = w, .height = h, .usage = kTextureRenderTarget, .name = "clip"});
+  Pipeline p = d->createPipeline(GraphicsPipelineDesc{
+      .vertex = shader(*d, "pos_color.vert"),
+      .fragment = shader(*d, "color.frag"),
+      .vertexLayout = {.buffers = {{.stride = sizeof(V)}},
+                       .attributes = {{.location = 0, .format = VertexFormat::Float4, .offset = 0},
+                                      {.location = 1, .format = VertexFormat::Float4, .offset = 16}}},
+      .topology = Topology::Lines,
+      .colorTargets = {{.format = Format::RGBA8Unorm}},
+      .name = "clip"});
+  CommandList cmd = d->commands("clip");
+  cmd.beginRenderPass({.name = "clip", .colors = {{.texture = t, .clear = {0, 0, 0, 0}}}});
+  cmd.setPipeline(p);
+  cmd.setVertexBuffer(0, vb);
+  cmd.draw(uint32_t(verts.size()));
+  cmd.endRenderPass();
+  d->submit(std::move(cmd));
+  const ImageData img = d->readTexture(t);
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x) {
+      // Near: (10, 2.5) -> (18, 2.5); far: (2, 5.5) -> (10, 5.5).
+      const bool near = producedBySat(10 * kOne, 2 * kOne + kOne / 2, 18 * kOne, 2 * kOne + kOne / 2, x, y);
+      const bool far = producedBySat(2 * kOne, 5 * kOne + kOne / 2, 10 * kOne, 5 * kOne + kOne / 2, x, y);
+      EXPECT_EQ(uint32_t(img.bytes[(size_t(y) * w + x) * 4]), near || far ? 1u : 0u)
+          << "pixel (" << x << ", " << y << ")";
+    }
+}
+
+// A geometry shader's points (sized_points.geom: each input point becomes one of gl_PointSize 3
+// where it is and one of size 2, 8.5 pixels right and 0.5 down): the sizes the geometry shader
+// writes reach the rasterizer, and gl_PointCoord and the flat id are the emitted vertex's.
+// Within 1e-6 of the rule's values (float arithmetic of exact inputs).
+TEST(CpuPoints, GeometryShaderPointsTakeTheirOwnSizes) {
+  auto d = test::validatedDevice("cpu");
+  const uint32_t w = 24, h = 12;
+  struct V {
+    float p[4], size, id;
+  };
+  const std::vector<V> verts{{{5.5f / w * 2 - 1, 5.5f / h * 2 - 1, 0.5f, 1}, 1, 1}};
+  Buffer vb = d->createBuffer({.size = sizeof(V), .usage = kBufferVertex, .name = "gs-points"}, bytesOf(verts));
+  Texture t = d->createTexture(
+      {.format = Format::RGBA32F, .width = w, .height = h, .usage = kTextureRenderTarget, .name = "gs-points"});
+  Pipeline p = d->createPipeline(GraphicsPipelineDesc{
+      .vertex = shader(*d, "sprite.vert"),
+      .geometry = shader(*d, "sized_points.geom"),
+      .fragment = shader(*d, "sprite.frag"),
+      .vertexLayout = {.buffers = {{.stride = sizeof(V)}},
+                       .attributes = {{.location = 0, .format = VertexFormat::Float4, .offset = 0},
+                                      {.location = 1, .format = VertexFormat::Float, .offset = 16},
+                                      {.location = 2, .format = VertexFormat::Float, .offset = 20}}},
+      .topology = Topology::Points,
+      .colorTargets = {{.format = Format::RGBA32F}},
+      .name = "gs-points"});
+  const std::array<float, 2> offset{8.5f * 2 / w, 0.5f * 2 / h};
+  CommandList cmd = d->commands("gs-points");
+  cmd.beginRenderPass({.name = "gs-points", .colors = {{.texture = t, .clear = {0, 0, 0, 0}}}});
+  cmd.setPipeline(p);
+  cmd.setVertexBuffer(0, vb);
+  cmd.pushConstants(offset);
+  cmd.draw(1);
+  cmd.endRenderPass();
+  d->submit(std::move(cmd));
+  const ImageData img = d->readTexture(t);
+  struct P {
+    double x, y, size, id;
+  };
+  const P pts[2] = {{5.5, 5.5, 3, 1}, {14, 6, 2, 2}};
+  size_t covered = 0;
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x) {
+      std::array<double, 4> expected{0, 0, 0, 0};
+      for (const P& q : pts)
+        if (std::abs(x + 0.5 - q.x) < q.size / 2 && std::abs(y + 0.5 - q.y) < q.size / 2)
+          expected = {0.5 + (x + 0.5 - q.x) / q.size, 0.5 + (y + 0.5 - q.y) / q.size, q.id, 1}, ++covered;
+      float got[4];
+      std::memcpy(got, &img.bytes[(size_t(y) * w + x) * 16], 16);
+      for (int c = 0; c < 4; ++c) EXPECT_NEAR(got[c], expected[size_t(c)], 1e-6) << "pixel (" << x << ", " << y << ")";
+    }
+  EXPECT_EQ(covered, 9u + 4u);
 }
 
 }  // namespace
