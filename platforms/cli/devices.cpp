@@ -49,12 +49,13 @@ void print(const rhi::Device& d) {
   std::printf("%s\n", line.c_str());
   std::printf("  limits:      texture 2D %u, 3D %u, cube %u, layers %u; colour targets %u; vertex attributes %u\n"
               "               buffer %llu B, uniform range %u B, storage range %llu B, push constants %u B\n"
-              "               workgroup %ux%ux%u (%u invocations), shared memory %u B, GS output vertices %u\n",
+              "               workgroup %ux%ux%u (%u invocations), shared memory %u B, GS output vertices %u\n"
+              "               point sizes %g to %g\n",
               l.maxTexture2D, l.maxTexture3D, l.maxTextureCube, l.maxTextureLayers, l.maxColorTargets,
               l.maxVertexAttributes, (unsigned long long)l.maxBufferSize, l.maxUniformBufferRange,
               (unsigned long long)l.maxStorageBufferRange, l.maxPushConstantSize, l.maxWorkgroupSize[0],
               l.maxWorkgroupSize[1], l.maxWorkgroupSize[2], l.maxWorkgroupInvocations, l.maxSharedMemory,
-              l.maxGeometryOutputVertices);
+              l.maxGeometryOutputVertices, double(l.pointSizeRange[0]), double(l.pointSizeRange[1]));
   std::printf("  formats:\n");
   for (size_t f = 1; f < rhi::kFormatCount; ++f)
     std::printf("    %-12s %s\n", rhi::formatInfo(rhi::Format(f)).name, formatCaps(c.formats[f]).c_str());
