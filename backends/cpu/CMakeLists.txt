@@ -79,7 +79,7 @@ if(SQUALL_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_executable(squall_cpu_tests test/cpu_backend_test.cpp test/images_header_test.cpp test/fastmath_test.cpp
-                 test/jit_test.cpp test/lines_points_test.cpp
+                 test/jit_test.cpp test/lines_points_test.cpp test/stores_test.cpp
                  ${SQUALL_TEST_SANITIZER_SOURCES})
   # jit_test.cpp: its cache folders inside the build tree; SPIR-V assembled at run time.
   target_compile_definitions(squall_cpu_tests PRIVATE SQUALL_JIT_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}/jit-test-cache")
