@@ -5,10 +5,12 @@ find_package(spirv_cross_glsl REQUIRED CONFIG)  # before cpp: its config names s
 find_package(spirv_cross_cpp REQUIRED CONFIG)
 
 # The translator, as a library: one SPIR-V module -> one C++ source (translate/translate.h).
-add_library(squall_cpu_translator STATIC translate/translate.cpp)
+# (translate/lanes.cpp: the lane-wide variant, on SPIRV-Tools' optimizer: inlining and SSA.)
+find_package(SPIRV-Tools-opt REQUIRED CONFIG)
+add_library(squall_cpu_translator STATIC translate/translate.cpp translate/lanes.cpp)
 add_library(squall::cpu_translator ALIAS squall_cpu_translator)
 target_include_directories(squall_cpu_translator PUBLIC translate)
-target_link_libraries(squall_cpu_translator PRIVATE spirv-cross-cpp spirv-cross-glsl spirv-cross-core)
+target_link_libraries(squall_cpu_translator PRIVATE spirv-cross-cpp spirv-cross-glsl spirv-cross-core SPIRV-Tools-opt)
 
 # Build-time translator: a thin main over it (see cmake/SquallShaders.cmake).
 add_executable(squall_cpu_translate tools/translate.cpp)

@@ -11,7 +11,9 @@
 #include <sys/mman.h>
 #include <ucontext.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <memory>
 
@@ -464,10 +466,33 @@ void runInvocation(const Workgroup& w, uint32_t index, void* at) {
 
 }  // namespace
 
+uint32_t laneWidth() {
+  const char* e = std::getenv("SQUALL_CPU_LANES");
+  if (!e || !*e) return 8;
+  const int w = std::atoi(e);
+  if (w != 1 && w != 8 && w != 16)
+    throw Error("cpu backend: SQUALL_CPU_LANES='" + std::string(e) + "': 1 (scalar), 8 or 16 lanes");
+  return uint32_t(w);
+}
+
 void runWorkgroups(const ShaderModule& m, const Bindings& bindings, glm::uvec3 groups, uint32_t first, uint32_t count,
                    Diagnostics& diagnostics) {
   ExecutionScope scope(m, bindings, diagnostics);
   const uint32_t n = m.workgroupSize[0] * m.workgroupSize[1] * m.workgroupSize[2];
+  // Lane-wide: a workgroup's invocations in batches of `width` (the tail batch masked), when the
+  // translator emitted a lane variant (never for barrier(): lanes.cpp refuses it).
+  const uint32_t width = laneWidth();
+  const LaneEntries::Compute lanes = m.lanes && !m.usesBarrier
+                                         ? (width == 16 ? m.lanes->compute16 : width == 8 ? m.lanes->compute8 : nullptr)
+                                         : nullptr;
+  if (lanes) {
+    const glm::uvec3 size(m.workgroupSize[0], m.workgroupSize[1], m.workgroupSize[2]);
+    for (uint32_t g = first; g < first + count; ++g) {
+      const glm::uvec3 group(g % groups.x, (g / groups.x) % groups.y, g / (groups.x * groups.y));
+      for (uint32_t i = 0; i < n; i += width) lanes(bindings, group, groups, size, i, std::min(width, n - i));
+    }
+    return;
+  }
   const size_t stride = (m.invocationBytes + m.invocationAlign - 1) / m.invocationAlign * m.invocationAlign;
   // Shared memory starts zeroed in every workgroup (undefined in GLSL; zero keeps runs identical).
   std::vector<std::max_align_t> shared((m.sharedBytes + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t) + 1);

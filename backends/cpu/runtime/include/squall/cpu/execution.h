@@ -61,6 +61,10 @@ struct GeometrySink {
 };
 void setGeometrySink(const GeometrySink* sink);
 
+// The lane width SQUALL_CPU_LANES asks for: 1 (scalar only), 8 (the default) or 16; anything
+// else throws, naming the variable.
+uint32_t laneWidth();
+
 // Compute: runs workgroups [first, first + count) (linear, x fastest) of a dispatch of
 // `groups` workgroups.
 void runWorkgroups(const ShaderModule& module, const Bindings& bindings, glm::uvec3 groups, uint32_t first,

@@ -285,6 +285,17 @@ struct GeometryInvocation {
 // A translated shader, type-erased for the backend.
 enum class Stage : uint8_t { Vertex, Geometry, Fragment, Compute };
 
+// The lane-wide entry points of a module (the translator's lane emitter, translate/lanes.cpp;
+// what they call: lanes.h), where it has them. compute<N>: runs invocations [first, first +
+// count) (count <= N, local index order) of workgroup `group` (of `size` invocations) of a
+// dispatch of `groups`.
+struct LaneEntries {
+  using Compute = void (*)(const Bindings& b, glm::uvec3 group, glm::uvec3 groups, glm::uvec3 size, uint32_t first,
+                           uint32_t count);
+  Compute compute8 = nullptr;
+  Compute compute16 = nullptr;
+};
+
 struct ShaderModule {
   const char* name;
   uint64_t hash;  // FNV-1a 64 of the SPIR-V words, as computed by moduleHash()
@@ -304,6 +315,9 @@ struct ShaderModule {
   GeometryInvocation* (*geometry)(void* at);
   void* (*input)(void* at, uint32_t location);   // a user input's storage, by location
   void* (*output)(void* at, uint32_t location);  // a user output's storage, by location
+  // Lane-wide entry points (null: the module runs scalar only), and why a module has none.
+  const LaneEntries* lanes;
+  const char* scalarReason;
 };
 
 template <class Base, class S>
@@ -324,7 +338,14 @@ ShaderModule describe(const char* name, uint64_t hash, uint32_t words, uint32_t 
       [](void* at) { static_cast<S*>(at)->~S(); },
       [](void* at) { static_cast<S*>(at)->main(); },
       &baseOf<ComputeInvocation, S>, &baseOf<VertexInvocation, S>, &baseOf<FragmentInvocation, S>,
-      &baseOf<GeometryInvocation, S>, input, output};
+      &baseOf<GeometryInvocation, S>, input, output, nullptr, nullptr};
+}
+
+// describe()'s module with its lane-wide entry points (or the reason it has none).
+inline ShaderModule withLanes(ShaderModule m, const LaneEntries* lanes, const char* scalarReason) {
+  m.lanes = lanes;
+  m.scalarReason = scalarReason;
+  return m;
 }
 
 // Registers a module with the runtime (a static object of every translated shader).

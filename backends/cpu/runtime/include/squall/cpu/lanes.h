@@ -1,0 +1,225 @@
+// squall CPU backend — what lane-wide translated shaders call (the translator's lane emitter,
+// backends/cpu/translate/lanes.cpp, writes code against this header).
+//
+// A lane-wide shader runs N invocations (8 or 16) at once: a value that differs between them
+// ("varying") is a GCC vector of N lanes (fastmath.h's F32<N>, I32<N>, U32<N>; a varying bool is
+// a lane mask, all ones or zero per lane, as vector comparisons give), a value the same for all
+// of them ("uniform") a plain scalar. Ops<N> holds the operations the emitter writes, each one
+// computing per lane exactly what the scalar translation computes for one invocation: the same
+// IEEE operations in the same order as GLM's and the runtime's (sources beside each), so that a
+// lane-wide run gives the scalar run's bits.
+#pragma once
+
+#include <squall/cpu/execution.h>
+#include <squall/cpu/fastmath.h>
+#include <squall/cpu/shader.h>
+
+#include <bit>
+#include <climits>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+#define SQUALL_LANE_OP static inline __attribute__((always_inline))
+
+namespace squall::cpu::lanes {
+
+template <int N>
+struct Ops {
+  using F = F32<N>;
+  using I = I32<N>;
+  using U = U32<N>;
+  using M = I32<N>;  // a lane mask
+
+  // -- uniform -> varying (broadcast), and reinterpretation between the integer kinds --------
+  SQUALL_LANE_OP F bcF(float x) { return splat<N>(x); }
+  SQUALL_LANE_OP F bcF(F x) { return x; }
+  SQUALL_LANE_OP I bcI(int32_t x) { return I{} + x; }
+  SQUALL_LANE_OP I bcI(uint32_t x) { return I{} + int32_t(x); }
+  SQUALL_LANE_OP I bcI(I x) { return x; }
+  SQUALL_LANE_OP I bcI(U x) { return (I)x; }
+  SQUALL_LANE_OP U bcU(uint32_t x) { return U{} + x; }
+  SQUALL_LANE_OP U bcU(int32_t x) { return U{} + uint32_t(x); }
+  SQUALL_LANE_OP U bcU(U x) { return x; }
+  SQUALL_LANE_OP U bcU(I x) { return (U)x; }
+  SQUALL_LANE_OP M bm(bool b) { return M{} - int32_t(b); }  // true -> all ones
+  SQUALL_LANE_OP M bm(M m) { return m; }
+
+  // -- lanes --------------------------------------------------------------------------------
+  SQUALL_LANE_OP M first(uint32_t count) {  // lanes [0, count)
+    M m;
+    for (int i = 0; i < N; ++i) m[i] = uint32_t(i) < count ? -1 : 0;
+    return m;
+  }
+  SQUALL_LANE_OP bool any(M m) { return lanes::any<N>(m); }
+  SQUALL_LANE_OP int firstLane(M m) {
+    for (int i = 0; i < N; ++i)
+      if (m[i]) return i;
+    return 0;
+  }
+  SQUALL_LANE_OP float at(float x, int) { return x; }
+  SQUALL_LANE_OP int32_t at(int32_t x, int) { return x; }
+  SQUALL_LANE_OP uint32_t at(uint32_t x, int) { return x; }
+  SQUALL_LANE_OP float at(F x, int l) { return x[l]; }
+  SQUALL_LANE_OP int32_t at(I x, int l) { return x[l]; }
+  SQUALL_LANE_OP uint32_t at(U x, int l) { return x[l]; }
+  SQUALL_LANE_OP bool atB(bool x, int) { return x; }
+  SQUALL_LANE_OP bool atB(M x, int l) { return x[l] != 0; }
+
+  // GCC's vector ?: (per lane; the mask's lanes are all ones or zero).
+  template <class T>
+  SQUALL_LANE_OP T sel(M c, T a, T b) {
+    return c ? a : b;
+  }
+  // A varying bool's not (a uniform one is C++'s !).
+  SQUALL_LANE_OP M lnot(M a) { return ~a; }
+
+  // -- conversions (the scalar translation's C++ casts, lane by lane) ------------------------
+  SQUALL_LANE_OP F s2f(I x) { return __builtin_convertvector(x, F); }
+  SQUALL_LANE_OP F u2f(U x) {
+    F r;
+    for (int i = 0; i < N; ++i) r[i] = float(x[i]);  // float(uint32_t): one rounding, as scalar
+    return r;
+  }
+  SQUALL_LANE_OP I f2s(F x) {
+    I r;
+    for (int i = 0; i < N; ++i) r[i] = int32_t(x[i]);
+    return r;
+  }
+  SQUALL_LANE_OP U f2u(F x) {
+    U r;
+    for (int i = 0; i < N; ++i) r[i] = uint32_t(x[i]);
+    return r;
+  }
+  SQUALL_LANE_OP F asF(I x) { return (F)x; }
+  SQUALL_LANE_OP F asF(U x) { return (F)x; }
+  SQUALL_LANE_OP I asI(F x) { return (I)x; }
+  SQUALL_LANE_OP U asU(F x) { return (U)x; }
+
+  // -- integer division: per lane; a zero divisor (and INT_MIN / -1) gives 0 instead of
+  // trapping, because lanes outside the mask run the division too (SPIR-V: undefined result).
+  SQUALL_LANE_OP I sdiv(I a, I b) {
+    I r;
+    for (int i = 0; i < N; ++i) r[i] = (b[i] == 0 || (a[i] == INT_MIN && b[i] == -1)) ? 0 : a[i] / b[i];
+    return r;
+  }
+  SQUALL_LANE_OP I srem(I a, I b) {
+    I r;
+    for (int i = 0; i < N; ++i) r[i] = (b[i] == 0 || (a[i] == INT_MIN && b[i] == -1)) ? 0 : a[i] % b[i];
+    return r;
+  }
+  SQUALL_LANE_OP U udiv(U a, U b) {
+    U r;
+    for (int i = 0; i < N; ++i) r[i] = b[i] == 0 ? 0u : a[i] / b[i];
+    return r;
+  }
+  SQUALL_LANE_OP U umod(U a, U b) {
+    U r;
+    for (int i = 0; i < N; ++i) r[i] = b[i] == 0 ? 0u : a[i] % b[i];
+    return r;
+  }
+  // Shifts: the count reinterpreted as the shifted value's kind (GCC's vector shifts want both).
+  SQUALL_LANE_OP I shl(I a, I s) { return a << s; }
+  SQUALL_LANE_OP U shl(U a, U s) { return a << s; }
+  SQUALL_LANE_OP I sar(I a, I s) { return a >> s; }
+  SQUALL_LANE_OP U shr(U a, U s) { return a >> s; }
+
+  // -- GLSL.std.450 as GLM computes it (glm/detail/func_common.inl, func_geometric.inl) -------
+  SQUALL_LANE_OP F fmax(F x, F y) { return x < y ? y : x; }  // glm::max: (x < y) ? y : x
+  SQUALL_LANE_OP F fmin(F x, F y) { return y < x ? y : x; }  // glm::min: (y < x) ? y : x
+  SQUALL_LANE_OP I smax(I x, I y) { return x < y ? y : x; }
+  SQUALL_LANE_OP I smin(I x, I y) { return y < x ? y : x; }
+  SQUALL_LANE_OP U umax(U x, U y) { return x < y ? y : x; }
+  SQUALL_LANE_OP U umin(U x, U y) { return y < x ? y : x; }
+  // glm::clamp: min(max(x, minVal), maxVal)
+  SQUALL_LANE_OP F fclamp(F x, F lo, F hi) { return fmin(fmax(x, lo), hi); }
+  SQUALL_LANE_OP I sclamp(I x, I lo, I hi) { return smin(smax(x, lo), hi); }
+  SQUALL_LANE_OP U uclamp(U x, U lo, U hi) { return umin(umax(x, lo), hi); }
+  // glm::abs for floats (compute_abs<T, true>): x >= 0 ? x : -x (keeps -0's sign, as GLM does)
+  SQUALL_LANE_OP F fabs(F x) { return x >= 0.0f ? x : -x; }
+  SQUALL_LANE_OP I sabs(I x) { return x >= 0 ? x : -x; }
+  SQUALL_LANE_OP F floor(F x) {
+    F r;
+    for (int i = 0; i < N; ++i) r[i] = std::floor(x[i]);  // glm::floor is std::floor
+    return r;
+  }
+  SQUALL_LANE_OP F ceil(F x) {
+    F r;
+    for (int i = 0; i < N; ++i) r[i] = std::ceil(x[i]);
+    return r;
+  }
+  SQUALL_LANE_OP F trunc(F x) {
+    F r;
+    for (int i = 0; i < N; ++i) r[i] = std::trunc(x[i]);
+    return r;
+  }
+  SQUALL_LANE_OP F fract(F x) { return x - floor(x); }                  // glm: x - floor(x)
+  SQUALL_LANE_OP F fmod(F a, F b) { return a - b * floor(a / b); }      // glm::mod (compute_mod)
+  SQUALL_LANE_OP F mix(F x, F y, F a) { return x * (1.0f - a) + y * a; }  // compute_mix
+  SQUALL_LANE_OP F step(F edge, F x) { return x < edge ? splat<N>(0.0f) : splat<N>(1.0f); }
+  SQUALL_LANE_OP F smoothstep(F e0, F e1, F x) {  // glm::smoothstep
+    const F t = fclamp((x - e0) / (e1 - e0), splat<N>(0.0f), splat<N>(1.0f));
+    return t * t * (3.0f - 2.0f * t);
+  }
+  SQUALL_LANE_OP F sqrt(F x) { return lanes::sqrt<N>(x); }  // correctly rounded, as std::sqrt
+  SQUALL_LANE_OP F inversesqrt(F x) { return 1.0f / lanes::sqrt<N>(x); }  // glm: 1 / sqrt(x)
+  SQUALL_LANE_OP F sin(F x) {
+    F s, c;
+    lanes::sinCos<N>(x, s, c);
+    return s;
+  }
+  SQUALL_LANE_OP F cos(F x) {
+    F s, c;
+    lanes::sinCos<N>(x, s, c);
+    return c;
+  }
+  SQUALL_LANE_OP F exp(F x) { return lanes::exp<N>(x); }
+  SQUALL_LANE_OP F exp2(F x) { return lanes::exp2<N>(x); }
+  SQUALL_LANE_OP F log(F x) { return lanes::log<N>(x); }
+  SQUALL_LANE_OP F log2(F x) { return lanes::log2<N>(x); }
+  SQUALL_LANE_OP F pow(F x, F y) { return lanes::pow<N>(x, y); }
+  SQUALL_LANE_OP F atan(F x) { return lanes::atan<N>(x); }
+  SQUALL_LANE_OP F atan2(F y, F x) { return lanes::atan2<N>(y, x); }
+};
+
+// The batch a lane-wide compute entry runs: invocations [first, first + count) of one workgroup
+// (local index order, x fastest), their built-ins per lane.
+template <int N>
+struct ComputeBatch {
+  using U = U32<N>;
+  U gid[3], lid[3], lidx;
+  glm::uvec3 group, groups, size;
+  ComputeBatch(glm::uvec3 wg, glm::uvec3 nwg, glm::uvec3 sz, uint32_t first) : group(wg), groups(nwg), size(sz) {
+    for (int i = 0; i < N; ++i) {
+      const uint32_t index = first + uint32_t(i);
+      const uint32_t l[3] = {index % sz.x, (index / sz.x) % sz.y, index / (sz.x * sz.y)};
+      lidx[i] = index;
+      for (int c = 0; c < 3; ++c) {
+        lid[c][i] = l[c];
+        gid[c][i] = wg[c] * sz[c] + l[c];
+      }
+    }
+  }
+  // Names lane l's invocation in diagnostics (as the scalar path names each invocation).
+  void at(int l) const { setInvocation("global invocation", glm::ivec3(glm::uvec3(gid[0][l], gid[1][l], gid[2][l]))); }
+};
+
+// A buffer access of `bytes` bytes at byte `offset` of a bound buffer, checked as the scalar
+// translation's RuntimeArray::operator[] checks an element (shader.h): the element index
+// `index` of the runtime array at `array` (stride `stride`, element `elemBytes`); null (and the
+// first such access reported) when it falls outside the bound range.
+inline std::byte* runtimeElement(std::byte* array, size_t index, size_t stride, size_t elemBytes) {
+  const size_t bound = detail::boundBytesFrom(array);
+  if ((index + 1) * stride > bound + (stride - elemBytes)) {
+    detail::reportOutOfBounds("runtime array", array, index, bound / stride);
+    return nullptr;
+  }
+  return array + index * stride;
+}
+
+}  // namespace squall::cpu::lanes
+
+#undef SQUALL_LANE_OP
+#pragma GCC diagnostic pop
