@@ -88,9 +88,10 @@ DivergentResult runDivergent(Device& d, uint32_t count) {
   std::memcpy(params.steps, kSteps, sizeof kSteps);
   Buffer ubo = d.createBuffer({.size = sizeof params, .usage = kBufferUniform, .name = "lanes.params"}, bytesOf(params));
   Buffer in = d.createBuffer({.size = count * 4, .usage = kBufferStorage, .name = "lanes.in"}, bytesOf(xs));
-  // Sentinels: what the shader does not write must stay as it was.
-  std::vector<uint32_t> ints(2 * count, 0xdeadbeefu);
-  std::vector<float> floats(2 * count, -1234.5f);
+  // Sentinels: what the shader does not write must stay as it was (also 64 words past the end:
+  // what a lane outside the last batch's mask would write).
+  std::vector<uint32_t> ints(2 * count + 64, 0xdeadbeefu);
+  std::vector<float> floats(2 * count + 64, -1234.5f);
   Buffer outI = d.createBuffer({.size = ints.size() * 4, .usage = kBufferStorage, .name = "lanes.ints"}, bytesOf(ints));
   Buffer outF =
       d.createBuffer({.size = floats.size() * 4, .usage = kBufferStorage, .name = "lanes.floats"}, bytesOf(floats));
@@ -174,9 +175,10 @@ TEST(CpuLanes, SaoComputeMatchesTheScalarPathBitForBit) {
 
 // Divergent if/else, per-lane break/continue, values out of the loop, early returns: the
 // integers against the C++ reference, the floats against the scalar path bit for bit, what no
-// invocation writes untouched, at 8 and 16 lanes. 3 workgroups of 61, 170 invocations run.
+// invocation writes untouched, at 8 and 16 lanes. 3 workgroups of 61 (each batch of 8 or 16
+// lanes' tail masked: 61 = 7 * 8 + 5 = 3 * 16 + 13), all 183 invocations in range.
 TEST(CpuLanes, DivergentControlFlowMatchesTheReferenceAndTheScalarPath) {
-  constexpr uint32_t kCount = 170;
+  constexpr uint32_t kCount = 183;
   auto d = test::validatedDevice("cpu");
   DivergentResult scalar;
   {
@@ -204,6 +206,10 @@ TEST(CpuLanes, DivergentControlFlowMatchesTheReferenceAndTheScalarPath) {
     }
     EXPECT_EQ(std::memcmp(r.floats.data(), scalar.floats.data(), r.floats.size() * 4), 0)
         << n << " lanes: the floats differ from the scalar path's";
+    for (size_t j = 2 * kCount; j < r.ints.size(); ++j) {
+      ASSERT_EQ(r.ints[j], 0xdeadbeefu) << n << " lanes: word " << j << " past the invocations' written";
+      ASSERT_EQ(r.floats[j], -1234.5f) << n << " lanes: float " << j << " past the invocations' written";
+    }
   }
   // The case is not degenerate: lanes broke out early, and others ran long.
   EXPECT_GT(earlyBreaks, 5u);

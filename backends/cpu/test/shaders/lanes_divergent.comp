@@ -1,8 +1,8 @@
 #version 450
 // Divergent control flow for the lane path (lanes_test.cpp): an if/else chain on a per-
 // invocation hash, a uniform loop inside a divergent branch, a loop whose trip count differs
-// per invocation with per-lane break and continue, values carried out of that loop, and early
-// returns (the workgroup size, 61, is no multiple of 8 or 16: the last batch is masked).
+// per invocation with per-lane break and continue, values carried out of that loop, and an
+// early return (the workgroup size, 61, is no multiple of 8 or 16: the last batch is masked).
 layout(local_size_x = 61) in;
 layout(push_constant) uniform Push {
   uint count;
@@ -26,8 +26,9 @@ uint hash(uint x) {
 }
 
 void main() {
-  const uint i = gl_GlobalInvocationID.x;
-  if (i >= pc.count) return;
+  // (From the local index: a lane past the last batch's mask would be an invocation past the
+  // dispatch, writing past what the test reads as written.)
+  const uint i = gl_WorkGroupID.x * gl_WorkGroupSize.x + gl_LocalInvocationIndex;
   const uint h = hash(i);
   uint acc = 0u;
   float f = xs[i];
