@@ -296,7 +296,7 @@ TEST(CpuLanes, ModulesOutsideTheLanePathRunScalarAndSayWhy) {
 
 TEST(CpuLanes, TheLaneWidthIsOneEightOrSixteen) {
   unsetenv("SQUALL_CPU_LANES");
-  EXPECT_EQ(cpu::laneWidth(), 8u);
+  EXPECT_EQ(cpu::laneWidth(), 16u);
   for (uint32_t n : {1u, 8u, 16u}) {
     Lanes l(n);
     EXPECT_EQ(cpu::laneWidth(), n);

@@ -93,6 +93,32 @@ struct Value {
 
 std::string hexId(uint32_t id) { return std::to_string(id); }
 
+// The opcodes a refusal names most often, by name (the rest by number).
+std::string opName(Op op) {
+  switch (op) {
+    case OpVectorTimesMatrix: return "OpVectorTimesMatrix (matrix products)";
+    case OpMatrixTimesVector: return "OpMatrixTimesVector (matrix products)";
+    case OpMatrixTimesMatrix: return "OpMatrixTimesMatrix (matrix products)";
+    case OpMatrixTimesScalar: return "OpMatrixTimesScalar (matrix products)";
+    case OpOuterProduct: return "OpOuterProduct";
+    case OpTranspose: return "OpTranspose";
+    case OpVectorExtractDynamic: return "OpVectorExtractDynamic (a vector indexed at run time)";
+    case OpVectorInsertDynamic: return "OpVectorInsertDynamic (a vector indexed at run time)";
+    case OpImageSampleImplicitLod: return "OpImageSampleImplicitLod (texture() with derivatives)";
+    case OpImageGather: return "OpImageGather (textureGather)";
+    case OpImageQueryLod: return "OpImageQueryLod";
+    case OpImageQueryLevels: return "OpImageQueryLevels";
+    case OpFunctionCall: return "OpFunctionCall (a call the optimizer did not inline)";
+    case OpCopyMemory: return "OpCopyMemory";
+    case OpFRem: return "OpFRem";
+    case OpSMod: return "OpSMod";
+    case OpQuantizeToF16: return "OpQuantizeToF16";
+    case OpIsNan: return "OpIsNan";
+    case OpIsInf: return "OpIsInf";
+    default: return "opcode " + std::to_string(op);
+  }
+}
+
 class Emitter {
  public:
   explicit Emitter(const std::vector<uint32_t>& words) { parse(words); }
@@ -1155,7 +1181,7 @@ class Emitter {
       case OpMemoryBarrier: no("memory barriers");
       default:
         if (in.op >= OpAtomicLoad && in.op <= OpAtomicXor) no("atomics");
-        no("opcode " + std::to_string(in.op));
+        no(opName(in.op));
     }
   }
 
@@ -1339,6 +1365,19 @@ class Emitter {
     }
     // OpImageSampleExplicitLod with Lod only (Grad, offsets: scalar).
     if (mask0 != ImageOperandsLodMask) no("textureLod operands other than the level (gradients, offsets)");
+    const uint32_t lodId = in.w[5];
+    if (var(id) && !var(lodId) && ri.sampled && ri.type.find("Cube") == std::string::npos &&
+        ri.type.rfind("sampler", 0) == 0) {
+      // The lanes' coordinates to the runtime in one call (lanes.h textureLodLanes).
+      const std::string z = cn > 2 ? op(coord, 2, Kind::F, true) : "F{}";
+      open("");
+      line("F t[4];");
+      line("::squall::cpu::lanes::textureLodLanes<N>(" + r + ", " + op(coord, 0, Kind::F, true) + ", " +
+           op(coord, 1, Kind::F, true) + ", " + z + ", " + op(lodId, 0, Kind::F, false) + ", " + mask + ", t);");
+      for (uint32_t c = 0; c < n; ++c) assign(id, c, "t[" + std::to_string(c) + "]", mask);
+      close();
+      return;
+    }
     laneCall(id, mask,
              G + "textureLod(" + r + ", " + laneVec(cn == 2 ? "glm::vec2" : "glm::vec3", coord, cn) + ", " +
                  laneOf(in.w[5], 0) + ")",

@@ -468,7 +468,9 @@ void runInvocation(const Workgroup& w, uint32_t index, void* at) {
 
 uint32_t laneWidth() {
   const char* e = std::getenv("SQUALL_CPU_LANES");
-  if (!e || !*e) return 8;
+  // 16 by default: faster than 8 on the benchmark's compute pass in both runs measured side by
+  // side (README, "The CPU backend against lavapipe"); 4 SSE registers a value on baseline x86-64.
+  if (!e || !*e) return 16;
   const int w = std::atoi(e);
   if (w != 1 && w != 8 && w != 16)
     throw Error("cpu backend: SQUALL_CPU_LANES='" + std::string(e) + "': 1 (scalar), 8 or 16 lanes");

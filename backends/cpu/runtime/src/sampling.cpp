@@ -185,6 +185,22 @@ glm::vec4 sampleFloat(const TextureBinding& b, glm::vec3 coord, float lod, bool 
   });
 }
 
+// sampleFloat for the lanes of a lane-wide invocation batch (lanes.h): the decoder chosen once,
+// then each lane of the mask through the same Lookup::sample (so each lane gets sampleFloat's
+// bits). out: n x components, component-major (out[c * n + i]); unmasked lanes untouched.
+void sampleFloatLanes(const TextureBinding& b, const float* x, const float* y, const float* z, float lod,
+                      const int32_t* mask, int n, float* out) {
+  withDecoder(b.texture->format, [&](auto load) {
+    const Lookup<decltype(load)> lookup{b, *b.texture, false, 0.0f, load};
+    for (int i = 0; i < n; ++i) {
+      if (!mask[i]) continue;
+      const glm::vec4 v = lookup.sample(glm::vec3(x[i], y[i], z[i]), lod, false);
+      for (int c = 0; c < 4; ++c) out[c * n + i] = v[c];
+    }
+    return 0;
+  });
+}
+
 float sampleCompare(const TextureBinding& b, glm::vec3 coord, float ref, float lod, bool cube) {
   // D16/D32F references are clamped to [0, 1] (Vulkan: for unorm formats; D32F too in GL).
   if (b.texture->format == rhi::Format::D16Unorm) ref = glm::clamp(ref, 0.0f, 1.0f);

@@ -61,7 +61,7 @@ struct GeometrySink {
 };
 void setGeometrySink(const GeometrySink* sink);
 
-// The lane width SQUALL_CPU_LANES asks for: 1 (scalar only), 8 (the default) or 16; anything
+// The lane width SQUALL_CPU_LANES asks for: 1 (scalar only), 8 or 16 (the default); anything
 // else throws, naming the variable.
 uint32_t laneWidth();
 

@@ -24,6 +24,13 @@
 #pragma GCC diagnostic ignored "-Wpsabi"
 #define SQUALL_LANE_OP static inline __attribute__((always_inline))
 
+namespace squall::cpu::detail {
+// sampleFloat over the lanes of a mask (sampling.cpp): the decoder chosen once per call; each
+// lane sampled by sampleFloat's own code. out[c * n + i]: component c of lane i.
+void sampleFloatLanes(const TextureBinding& b, const float* x, const float* y, const float* z, float lod,
+                      const int32_t* mask, int n, float* out);
+}  // namespace squall::cpu::detail
+
 namespace squall::cpu::lanes {
 
 template <int N>
@@ -183,6 +190,20 @@ struct Ops {
   SQUALL_LANE_OP F atan(F x) { return lanes::atan<N>(x); }
   SQUALL_LANE_OP F atan2(F y, F x) { return lanes::atan2<N>(y, x); }
 };
+
+// textureLod(s, coord, lod) for the lanes of `mask`, lod uniform, not a cube: lane l's
+// coordinate (x[l], y[l], z[l]) (z 0 for 2D). Component c of the result to r[c].
+template <int N, class S>
+inline void textureLodLanes(const S& s, F32<N> x, F32<N> y, F32<N> z, float lod, I32<N> mask, F32<N> (&r)[4]) {
+  alignas(64) float cx[N], cy[N], cz[N], out[4 * N] = {};
+  alignas(64) int32_t m[N];
+  std::memcpy(cx, &x, sizeof cx);
+  std::memcpy(cy, &y, sizeof cy);
+  std::memcpy(cz, &z, sizeof cz);
+  std::memcpy(m, &mask, sizeof m);
+  detail::sampleFloatLanes(*s.b, cx, cy, cz, lod, m, N, out);
+  for (int c = 0; c < 4; ++c) std::memcpy(&r[c], out + c * N, sizeof r[c]);
+}
 
 // The batch a lane-wide compute entry runs: invocations [first, first + count) of one workgroup
 // (local index order, x fastest), their built-ins per lane.
