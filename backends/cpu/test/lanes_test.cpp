@@ -75,8 +75,8 @@ struct DivergentResult {
 constexpr float kBias[4] = {0.25f, 1.5f, 0, 0};
 constexpr int32_t kSteps[4] = {0, 7, 0, 0};
 constexpr float kScale = 3.7f;
-DivergentResult runDivergent(Device& d, uint32_t count) {
-  std::vector<float> xs(count);
+DivergentResult runDivergent(Device& d, uint32_t count, uint32_t inputs = 0) {
+  std::vector<float> xs(inputs ? inputs : count);
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-4.0f, 4.0f);
   for (auto& x : xs) x = u(rng);
@@ -87,7 +87,7 @@ DivergentResult runDivergent(Device& d, uint32_t count) {
   std::memcpy(params.bias, kBias, sizeof kBias);
   std::memcpy(params.steps, kSteps, sizeof kSteps);
   Buffer ubo = d.createBuffer({.size = sizeof params, .usage = kBufferUniform, .name = "lanes.params"}, bytesOf(params));
-  Buffer in = d.createBuffer({.size = count * 4, .usage = kBufferStorage, .name = "lanes.in"}, bytesOf(xs));
+  Buffer in = d.createBuffer({.size = xs.size() * 4, .usage = kBufferStorage, .name = "lanes.in"}, bytesOf(xs));
   // Sentinels: what the shader does not write must stay as it was (also 64 words past the end:
   // what a lane outside the last batch's mask would write).
   std::vector<uint32_t> ints(2 * count + 64, 0xdeadbeefu);
@@ -215,6 +215,35 @@ TEST(CpuLanes, DivergentControlFlowMatchesTheReferenceAndTheScalarPath) {
   EXPECT_GT(earlyBreaks, 5u);
   EXPECT_GT(continued, 100u);
   EXPECT_TRUE(d->takeMessages().empty());
+}
+
+// Reads past a storage buffer's end on the lane path: zeros, as on the scalar path (the same
+// outputs), and the same reports, naming the shader, the invocation and the buffer (one thread:
+// the reports' order is the invocations').
+TEST(CpuLanes, OutOfBoundsReadsAreReportedAsOnTheScalarPath) {
+  setenv("SQUALL_CPU_THREADS", "1", 1);
+  auto d = test::validatedDevice("cpu");
+  unsetenv("SQUALL_CPU_THREADS");
+  constexpr uint32_t kCount = 183, kInputs = 100;
+  DivergentResult scalar;
+  std::vector<std::string> scalarMessages;
+  {
+    Lanes one(1);
+    scalar = runDivergent(*d, kCount, kInputs);
+    scalarMessages = d->takeMessages();
+  }
+  ASSERT_FALSE(scalarMessages.empty());
+  EXPECT_NE(scalarMessages[0].find("squall-cpu-out-of-bounds: shader 'lanes_divergent.comp', global invocation (100, 0, 0): "
+                                   "runtime array index 100 outside [0, 100) of buffer 'lanes.in'"),
+            std::string::npos)
+      << scalarMessages[0];
+  for (uint32_t n : {8u, 16u}) {
+    Lanes lanes(n);
+    const DivergentResult r = runDivergent(*d, kCount, kInputs);
+    EXPECT_EQ(r.ints, scalar.ints) << n << " lanes";
+    EXPECT_EQ(std::memcmp(r.floats.data(), scalar.floats.data(), r.floats.size() * 4), 0) << n << " lanes";
+    EXPECT_EQ(d->takeMessages(), scalarMessages) << n << " lanes";
+  }
 }
 
 // Every conformance case with lanes at 8 and at 16 against scalar: each passes, every output
