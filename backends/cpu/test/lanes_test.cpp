@@ -337,6 +337,16 @@ TEST(CpuLanes, TheLaneWidthIsOneEightOrSixteen) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("SQUALL_CPU_LANES='4'"), std::string::npos) << e.what();
   }
+  // A dispatch with it is an error at submit, naming the variable (not a crash on a worker).
+  {
+    auto d = test::validatedDevice("cpu");
+    try {
+      runDivergent(*d, 61);
+      ADD_FAILURE() << "a dispatch with SQUALL_CPU_LANES=4 ran";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("SQUALL_CPU_LANES='4'"), std::string::npos) << e.what();
+    }
+  }
   unsetenv("SQUALL_CPU_LANES");
 }
 
