@@ -186,12 +186,66 @@ glm::vec4 sampleFloat(const TextureBinding& b, glm::vec3 coord, float lod, bool 
 }
 
 // sampleFloat for the lanes of a lane-wide invocation batch (lanes.h): the decoder chosen once,
-// then each lane of the mask through the same Lookup::sample (so each lane gets sampleFloat's
-// bits). out: n x components, component-major (out[c * n + i]); unmasked lanes untouched.
+// then each lane of the mask as sampleFloat samples it (the same operations in the same order,
+// so each lane gets sampleFloat's bits). out: n x components, component-major (out[c * n + i]);
+// lanes outside the mask get 0 (the fast path) or are left as they were.
 void sampleFloatLanes(const TextureBinding& b, const float* x, const float* y, const float* z, float lod,
                       const int32_t* mask, int n, float* out) {
   withDecoder(b.texture->format, [&](auto load) {
     const Lookup<decltype(load)> lookup{b, *b.texture, false, 0.0f, load};
+    const TextureData& t = *b.texture;
+    const auto& s = b.sampler;
+    if (t.type == rhi::TextureType::Tex2D && n <= 16) {
+      // The level and filter Lookup::sample selects, once for the batch (the lod is uniform):
+      // its code, unchanged but for the blend between two levels, which takes the general path.
+      const float maxLevel = float(b.mipCount - 1);
+      float l = glm::clamp(lod, s.minLod, s.maxLod);
+      const bool magnify = l <= 0.0f;
+      const bool linear = (magnify ? s.magFilter : s.minFilter) == rhi::Filter::Linear;
+      l = glm::clamp(l, 0.0f, maxLevel);
+      int64_t mip = -1;
+      if (s.mipFilter == rhi::Filter::Nearest || b.mipCount == 1) {
+        mip = b.baseMip + uint32_t(glm::clamp(std::ceil(l + 0.5f) - 1.0f, 0.0f, maxLevel));
+      } else {
+        const uint32_t m0 = uint32_t(std::floor(l));
+        const uint32_t m1 = m0 + 1 <= uint32_t(maxLevel) ? m0 + 1 : m0;
+        if (l - float(m0) == 0.0f || m1 == m0) mip = b.baseMip + m0;
+      }
+      if (mip >= 0 && linear) {
+        // Lookup::level's bilinear case, lane by lane for the addresses and texels, then its
+        // three glm::mix (x * (1 - a) + y * a per component) over the lanes at once.
+        const uint32_t m = uint32_t(mip);
+        const int w = int(t.mipWidth(m)), h = int(t.mipHeight(m));
+        alignas(64) float q[4][4][16] = {}, au[16] = {}, av[16] = {};
+        for (int i = 0; i < n; ++i) {
+          if (!mask[i]) continue;
+          const float u = x[i] * float(w) - 0.5f, v = y[i] * float(h) - 0.5f;
+          const float fu = std::floor(u), fv = std::floor(v);
+          au[i] = u - fu;
+          av[i] = v - fv;
+          const int x0 = wrap(int(fu), w, s.addressU), x1 = wrap(int(fu) + 1, w, s.addressU);
+          const int y0 = wrap(int(fv), h, s.addressV), y1 = wrap(int(fv) + 1, h, s.addressV);
+          const std::byte* r0 = t.texel(m, b.baseLayer, 0, uint32_t(y0));
+          const std::byte* r1 = t.texel(m, b.baseLayer, 0, uint32_t(y1));
+          const size_t c0 = size_t(x0) * t.texelBytes, c1 = size_t(x1) * t.texelBytes;
+          const glm::vec4 t00 = lookup.fetch(r0 + c0), t01 = lookup.fetch(r0 + c1);
+          const glm::vec4 t10 = lookup.fetch(r1 + c0), t11 = lookup.fetch(r1 + c1);
+          for (int c = 0; c < 4; ++c) {
+            q[0][c][i] = t00[c];
+            q[1][c][i] = t01[c];
+            q[2][c][i] = t10[c];
+            q[3][c][i] = t11[c];
+          }
+        }
+        for (int c = 0; c < 4; ++c)
+          for (int i = 0; i < n; ++i) {
+            const float a = q[0][c][i] * (1.0f - au[i]) + q[1][c][i] * au[i];
+            const float bb = q[2][c][i] * (1.0f - au[i]) + q[3][c][i] * au[i];
+            out[c * n + i] = a * (1.0f - av[i]) + bb * av[i];
+          }
+        return 0;
+      }
+    }
     for (int i = 0; i < n; ++i) {
       if (!mask[i]) continue;
       const glm::vec4 v = lookup.sample(glm::vec3(x[i], y[i], z[i]), lod, false);
