@@ -2,6 +2,7 @@
 // translation, bit for bit, at 8 and 16 lanes (SQUALL_CPU_LANES); integer results against a
 // C++ reference of the shader's arithmetic; the conformance suite with lanes on; and the
 // modules the emitter leaves scalar, with their reasons.
+#include <gtest/gtest.h>
 #include <squall/backends.h>
 #include <squall/conformance.h>
 #include <squall/cpu/execution.h>
@@ -9,8 +10,6 @@
 #include <squall/rhi/device.h>
 #include <squall/shaders.h>
 #include <squall/test/device.h>
-
-#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -32,7 +31,9 @@ struct Lanes {
   ~Lanes() { unsetenv("SQUALL_CPU_LANES"); }
 };
 
-const shaders::Embedded& laneShader(const char* name) { return shaders::find(shaders::squall_cpu_lane_shaders(), name); }
+const shaders::Embedded& laneShader(const char* name) {
+  return shaders::find(shaders::squall_cpu_lane_shaders(), name);
+}
 const cpu::ShaderModule* moduleOf(const shaders::Embedded& e) { return cpu::findModule(e.words, e.wordCount); }
 
 // The benchmark's SAO compute pass on a 61 x 37 depth texture (8 x 8 workgroups: the right and
@@ -47,14 +48,17 @@ SaoResult runSao(Device& d) {
   std::mt19937 rng(99);
   std::uniform_real_distribution<float> u(-0.002f, 0.002f);
   for (uint32_t y = 0; y < kH; ++y)  // a smooth surface with some noise: an obscurance that varies
-    for (uint32_t x = 0; x < kW; ++x) depth[y * kW + x] = 0.5f + 0.05f * std::sin(0.3f * x) * std::cos(0.2f * y) + u(rng);
+    for (uint32_t x = 0; x < kW; ++x)
+      depth[y * kW + x] = 0.5f + 0.05f * std::sin(0.3f * x) * std::cos(0.2f * y) + u(rng);
   Texture depthTex = d.createTexture({.format = Format::R32F, .width = kW, .height = kH, .name = "lanes.depth"});
   d.writeTexture(depthTex, bytesOf(depth));
   Texture out = d.createTexture(
       {.format = Format::RGBA32F, .width = kW, .height = kH, .usage = kTextureStorage, .name = "lanes.sao"});
   Buffer values = d.createBuffer({.size = kW * kH * 4, .usage = kBufferStorage, .name = "lanes.values"});
-  Sampler linear = d.createSampler({.minFilter = Filter::Linear, .magFilter = Filter::Linear,
-                                    .addressU = AddressMode::ClampToEdge, .addressV = AddressMode::ClampToEdge});
+  Sampler linear = d.createSampler({.minFilter = Filter::Linear,
+                                    .magFilter = Filter::Linear,
+                                    .addressU = AddressMode::ClampToEdge,
+                                    .addressV = AddressMode::ClampToEdge});
   const auto& e = laneShader("lanes_sao.comp");
   Pipeline p = d.createPipeline(ComputePipelineDesc{.compute = d.createShader(e.spirv(), e.name), .name = "lanes.sao"});
   CommandList cmd = d.commands("lanes.sao");
@@ -86,7 +90,8 @@ DivergentResult runDivergent(Device& d, uint32_t count, uint32_t inputs = 0) {
   } params;
   std::memcpy(params.bias, kBias, sizeof kBias);
   std::memcpy(params.steps, kSteps, sizeof kSteps);
-  Buffer ubo = d.createBuffer({.size = sizeof params, .usage = kBufferUniform, .name = "lanes.params"}, bytesOf(params));
+  Buffer ubo =
+      d.createBuffer({.size = sizeof params, .usage = kBufferUniform, .name = "lanes.params"}, bytesOf(params));
   Buffer in = d.createBuffer({.size = xs.size() * 4, .usage = kBufferStorage, .name = "lanes.in"}, bytesOf(xs));
   // Sentinels: what the shader does not write must stay as it was (also 64 words past the end:
   // what a lane outside the last batch's mask would write).
@@ -233,9 +238,10 @@ TEST(CpuLanes, OutOfBoundsReadsAreReportedAsOnTheScalarPath) {
     scalarMessages = d->takeMessages();
   }
   ASSERT_FALSE(scalarMessages.empty());
-  EXPECT_NE(scalarMessages[0].find("squall-cpu-out-of-bounds: shader 'lanes_divergent.comp', global invocation (100, 0, 0): "
-                                   "runtime array index 100 outside [0, 100) of buffer 'lanes.in'"),
-            std::string::npos)
+  EXPECT_NE(
+      scalarMessages[0].find("squall-cpu-out-of-bounds: shader 'lanes_divergent.comp', global invocation (100, 0, 0): "
+                             "runtime array index 100 outside [0, 100) of buffer 'lanes.in'"),
+      std::string::npos)
       << scalarMessages[0];
   for (uint32_t n : {8u, 16u}) {
     Lanes lanes(n);
@@ -269,7 +275,8 @@ TEST(CpuLanes, ConformanceOutputsAreTheSameWithLanesOn) {
       ASSERT_EQ(b.status, conformance::Status::Passed) << c.name << " at " << n << " lanes: " << b.message;
       ASSERT_EQ(a.outputs.size(), b.outputs.size()) << c.name;
       for (size_t o = 0; o < a.outputs.size(); ++o) {
-        EXPECT_EQ(a.outputs[o].image.bytes, b.outputs[o].image.bytes) << c.name << " at " << n << " lanes: " << a.outputs[o].what;
+        EXPECT_EQ(a.outputs[o].image.bytes, b.outputs[o].image.bytes)
+            << c.name << " at " << n << " lanes: " << a.outputs[o].what;
         EXPECT_EQ(a.outputs[o].bytes, b.outputs[o].bytes) << c.name << " at " << n << " lanes: " << a.outputs[o].what;
         compared += !a.outputs[o].image.bytes.empty() || !a.outputs[o].bytes.empty();
       }
@@ -309,7 +316,8 @@ TEST(CpuLanes, ModulesOutsideTheLanePathRunScalarAndSayWhy) {
   for (uint32_t i = 0; i < 32; ++i) data[i] = i * 3 + 1;
   Buffer buf = d->createBuffer({.size = 128, .usage = kBufferStorage, .name = "lanes.barrier"}, bytesOf(data));
   const auto& e = laneShader("lanes_barrier.comp");
-  Pipeline p = d->createPipeline(ComputePipelineDesc{.compute = d->createShader(e.spirv(), e.name), .name = "lanes.bar"});
+  Pipeline p =
+      d->createPipeline(ComputePipelineDesc{.compute = d->createShader(e.spirv(), e.name), .name = "lanes.bar"});
   CommandList cmd = d->commands("lanes.bar");
   cmd.setPipeline(p);
   cmd.bindBuffer("Data", buf);

@@ -29,9 +29,7 @@
 // only, never half, and the reason is recorded in the module (ShaderModule::scalarReason).
 #include "lanes.h"
 
-#include <spirv-tools/optimizer.hpp>
 #include <spirv_cross/GLSL.std.450.h>
-#include <spirv_cross/spirv.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -40,6 +38,8 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <spirv-tools/optimizer.hpp>
+#include <spirv_cross/spirv.hpp>
 #include <sstream>
 #include <unordered_map>
 
@@ -96,26 +96,46 @@ std::string hexId(uint32_t id) { return std::to_string(id); }
 // The opcodes a refusal names most often, by name (the rest by number).
 std::string opName(Op op) {
   switch (op) {
-    case OpVectorTimesMatrix: return "OpVectorTimesMatrix (matrix products)";
-    case OpMatrixTimesVector: return "OpMatrixTimesVector (matrix products)";
-    case OpMatrixTimesMatrix: return "OpMatrixTimesMatrix (matrix products)";
-    case OpMatrixTimesScalar: return "OpMatrixTimesScalar (matrix products)";
-    case OpOuterProduct: return "OpOuterProduct";
-    case OpTranspose: return "OpTranspose";
-    case OpVectorExtractDynamic: return "OpVectorExtractDynamic (a vector indexed at run time)";
-    case OpVectorInsertDynamic: return "OpVectorInsertDynamic (a vector indexed at run time)";
-    case OpImageSampleImplicitLod: return "OpImageSampleImplicitLod (texture() with derivatives)";
-    case OpImageGather: return "OpImageGather (textureGather)";
-    case OpImageQueryLod: return "OpImageQueryLod";
-    case OpImageQueryLevels: return "OpImageQueryLevels";
-    case OpFunctionCall: return "OpFunctionCall (a call the optimizer did not inline)";
-    case OpCopyMemory: return "OpCopyMemory";
-    case OpFRem: return "OpFRem";
-    case OpSMod: return "OpSMod";
-    case OpQuantizeToF16: return "OpQuantizeToF16";
-    case OpIsNan: return "OpIsNan";
-    case OpIsInf: return "OpIsInf";
-    default: return "opcode " + std::to_string(op);
+    case OpVectorTimesMatrix:
+      return "OpVectorTimesMatrix (matrix products)";
+    case OpMatrixTimesVector:
+      return "OpMatrixTimesVector (matrix products)";
+    case OpMatrixTimesMatrix:
+      return "OpMatrixTimesMatrix (matrix products)";
+    case OpMatrixTimesScalar:
+      return "OpMatrixTimesScalar (matrix products)";
+    case OpOuterProduct:
+      return "OpOuterProduct";
+    case OpTranspose:
+      return "OpTranspose";
+    case OpVectorExtractDynamic:
+      return "OpVectorExtractDynamic (a vector indexed at run time)";
+    case OpVectorInsertDynamic:
+      return "OpVectorInsertDynamic (a vector indexed at run time)";
+    case OpImageSampleImplicitLod:
+      return "OpImageSampleImplicitLod (texture() with derivatives)";
+    case OpImageGather:
+      return "OpImageGather (textureGather)";
+    case OpImageQueryLod:
+      return "OpImageQueryLod";
+    case OpImageQueryLevels:
+      return "OpImageQueryLevels";
+    case OpFunctionCall:
+      return "OpFunctionCall (a call the optimizer did not inline)";
+    case OpCopyMemory:
+      return "OpCopyMemory";
+    case OpFRem:
+      return "OpFRem";
+    case OpSMod:
+      return "OpSMod";
+    case OpQuantizeToF16:
+      return "OpQuantizeToF16";
+    case OpIsNan:
+      return "OpIsNan";
+    case OpIsInf:
+      return "OpIsInf";
+    default:
+      return "opcode " + std::to_string(op);
   }
 }
 
@@ -152,8 +172,10 @@ class Emitter {
         }
         case OpExtInstImport: {
           const char* name = reinterpret_cast<const char*>(&in.w[1]);
-          if (std::strcmp(name, "GLSL.std.450") == 0) glsl_ = in.w[0];
-          else if (std::strncmp(name, "NonSemantic.", 12) != 0) no(std::string("extended instruction set ") + name);
+          if (std::strcmp(name, "GLSL.std.450") == 0)
+            glsl_ = in.w[0];
+          else if (std::strncmp(name, "NonSemantic.", 12) != 0)
+            no(std::string("extended instruction set ") + name);
           break;
         }
         case OpEntryPoint:
@@ -168,22 +190,49 @@ class Emitter {
         case OpMemberDecorate:
           memberDecor_[{in.w[0], in.w[1]}][Decoration(in.w[2])] = in.w.size() > 3 ? in.w[3] : 1;
           break;
-        case OpTypeVoid: case OpTypeBool: case OpTypeInt: case OpTypeFloat: case OpTypeVector: case OpTypeMatrix:
-        case OpTypeArray: case OpTypeRuntimeArray: case OpTypeStruct: case OpTypePointer: case OpTypeImage:
-        case OpTypeSampledImage: case OpTypeFunction: case OpTypeSampler: {
+        case OpTypeVoid:
+        case OpTypeBool:
+        case OpTypeInt:
+        case OpTypeFloat:
+        case OpTypeVector:
+        case OpTypeMatrix:
+        case OpTypeArray:
+        case OpTypeRuntimeArray:
+        case OpTypeStruct:
+        case OpTypePointer:
+        case OpTypeImage:
+        case OpTypeSampledImage:
+        case OpTypeFunction:
+        case OpTypeSampler: {
           Type t;
           t.op = op;
           const uint32_t id = in.w[0];
-          if (op == OpTypeInt) { t.width = in.w[1]; t.isSigned = in.w[2] != 0; }
+          if (op == OpTypeInt) {
+            t.width = in.w[1];
+            t.isSigned = in.w[2] != 0;
+          }
           if (op == OpTypeFloat) t.width = in.w[1];
           if ((op == OpTypeInt || op == OpTypeFloat) && t.width != 32) no("non-32-bit types");
-          if (op == OpTypeVector || op == OpTypeMatrix) { t.elem = in.w[1]; t.count = in.w[2]; }
-          if (op == OpTypeArray) { t.elem = in.w[1]; t.count = constScalar(in.w[2]); }
+          if (op == OpTypeVector || op == OpTypeMatrix) {
+            t.elem = in.w[1];
+            t.count = in.w[2];
+          }
+          if (op == OpTypeArray) {
+            t.elem = in.w[1];
+            t.count = constScalar(in.w[2]);
+          }
           if (op == OpTypeRuntimeArray) t.elem = in.w[1];
           if (op == OpTypeStruct) t.members.assign(in.w.begin() + 1, in.w.end());
-          if (op == OpTypePointer) { t.storage = StorageClass(in.w[1]); t.elem = in.w[2]; }
+          if (op == OpTypePointer) {
+            t.storage = StorageClass(in.w[1]);
+            t.elem = in.w[2];
+          }
           if (op == OpTypeImage) {
-            t.elem = in.w[1]; t.dim = Dim(in.w[2]); t.depth = in.w[3]; t.arrayed = in.w[4]; t.ms = in.w[5];
+            t.elem = in.w[1];
+            t.dim = Dim(in.w[2]);
+            t.depth = in.w[3];
+            t.arrayed = in.w[4];
+            t.ms = in.w[5];
             t.sampled = in.w[6];
           }
           if (op == OpTypeSampledImage) t.elem = in.w[1];
@@ -197,7 +246,8 @@ class Emitter {
           (void)t;
           break;
         }
-        case OpConstantTrue: case OpConstantFalse:
+        case OpConstantTrue:
+        case OpConstantFalse:
           consts_[in.w[1]] = {op == OpConstantTrue ? 1u : 0u};
           constType_[in.w[1]] = in.w[0];
           break;
@@ -212,7 +262,8 @@ class Emitter {
           constType_[in.w[1]] = in.w[0];
           break;
         }
-        case OpConstantNull: case OpUndef: {
+        case OpConstantNull:
+        case OpUndef: {
           if (cur && op == OpUndef) {  // in a function: still a constant zero
           }
           const uint32_t n = flatCount(in.w[0]);
@@ -221,7 +272,10 @@ class Emitter {
           constType_[in.w[1]] = in.w[0];
           break;
         }
-        case OpSpecConstant: case OpSpecConstantTrue: case OpSpecConstantFalse: case OpSpecConstantComposite:
+        case OpSpecConstant:
+        case OpSpecConstantTrue:
+        case OpSpecConstantFalse:
+        case OpSpecConstantComposite:
         case OpSpecConstantOp:
           no("specialization constants");
         case OpVariable: {
@@ -237,24 +291,46 @@ class Emitter {
           ++functions;
           if (functions > 1) no("function calls the optimizer did not inline");
           break;
-        case OpFunctionEnd: cur = nullptr; break;
-        case OpFunctionParameter: no("function parameters");
+        case OpFunctionEnd:
+          cur = nullptr;
+          break;
+        case OpFunctionParameter:
+          no("function parameters");
         case OpLabel:
           blocks_.push_back(Block{});
           cur = &blocks_.back();
           cur->label = in.w[0];
           break;
-        case OpExecutionMode: case OpExecutionModeId: case OpSource: case OpSourceExtension: case OpName:
-        case OpMemberName: case OpString: case OpLine: case OpNoLine: case OpModuleProcessed: case OpMemoryModel:
-        case OpExtension: case OpSourceContinued: case OpDecorationGroup: case OpDecorateString:
+        case OpExecutionMode:
+        case OpExecutionModeId:
+        case OpSource:
+        case OpSourceExtension:
+        case OpName:
+        case OpMemberName:
+        case OpString:
+        case OpLine:
+        case OpNoLine:
+        case OpModuleProcessed:
+        case OpMemoryModel:
+        case OpExtension:
+        case OpSourceContinued:
+        case OpDecorationGroup:
+        case OpDecorateString:
         case OpMemberDecorateString:
           break;
-        case OpSelectionMerge: case OpLoopMerge:
+        case OpSelectionMerge:
+        case OpLoopMerge:
           if (!cur) no("a merge outside a function");
           cur->merge = in;
           break;
-        case OpBranch: case OpBranchConditional: case OpSwitch: case OpReturn: case OpReturnValue: case OpKill:
-        case OpUnreachable: case OpTerminateInvocation:
+        case OpBranch:
+        case OpBranchConditional:
+        case OpSwitch:
+        case OpReturn:
+        case OpReturnValue:
+        case OpKill:
+        case OpUnreachable:
+        case OpTerminateInvocation:
           if (!cur) no("a terminator outside a function");
           cur->term = in;
           break;
@@ -280,20 +356,32 @@ class Emitter {
   uint32_t flatCount(uint32_t typeId) const {
     const Type& t = types_.at(typeId);
     switch (t.op) {
-      case OpTypeBool: case OpTypeInt: case OpTypeFloat: return 1;
-      case OpTypeVector: return t.count;
-      case OpTypeMatrix: return t.count * flatCount(t.elem);
-      default: return 0;
+      case OpTypeBool:
+      case OpTypeInt:
+      case OpTypeFloat:
+        return 1;
+      case OpTypeVector:
+        return t.count;
+      case OpTypeMatrix:
+        return t.count * flatCount(t.elem);
+      default:
+        return 0;
     }
   }
   Kind kindOf(uint32_t typeId) const {
     const Type& t = types_.at(typeId);
     switch (t.op) {
-      case OpTypeBool: return Kind::B;
-      case OpTypeInt: return t.isSigned ? Kind::I : Kind::U;
-      case OpTypeFloat: return Kind::F;
-      case OpTypeVector: case OpTypeMatrix: return kindOf(t.elem);
-      default: return Kind::None;
+      case OpTypeBool:
+        return Kind::B;
+      case OpTypeInt:
+        return t.isSigned ? Kind::I : Kind::U;
+      case OpTypeFloat:
+        return Kind::F;
+      case OpTypeVector:
+      case OpTypeMatrix:
+        return kindOf(t.elem);
+      default:
+        return Kind::None;
     }
   }
   bool has(uint32_t id, Decoration d) const {
@@ -365,7 +453,10 @@ class Emitter {
         int nd = -1;
         for (size_t p : preds_[b]) {
           if (idom_[p] < 0) continue;
-          if (nd < 0) { nd = int(p); continue; }
+          if (nd < 0) {
+            nd = int(p);
+            continue;
+          }
           int x = int(p), y = nd;
           while (x != y) {
             while (rpo[x] > rpo[y]) x = idom_[x];
@@ -373,7 +464,10 @@ class Emitter {
           }
           nd = x;
         }
-        if (nd >= 0 && idom_[b] != nd) { idom_[b] = nd; changed = true; }
+        if (nd >= 0 && idom_[b] != nd) {
+          idom_[b] = nd;
+          changed = true;
+        }
       }
     }
     reachable_ = seen;
@@ -408,11 +502,21 @@ class Emitter {
       case OpExtInst:
         out.assign(in.w.begin() + 4, in.w.end());
         break;
-      case OpStore: out = {in.w[0], in.w[1]}; break;
-      case OpImageWrite: out.assign(in.w.begin(), in.w.end()); break;
-      case OpCompositeExtract: out = {in.w[2]}; break;
-      case OpCompositeInsert: out = {in.w[2], in.w[3]}; break;
-      case OpVectorShuffle: out = {in.w[2], in.w[3]}; break;
+      case OpStore:
+        out = {in.w[0], in.w[1]};
+        break;
+      case OpImageWrite:
+        out.assign(in.w.begin(), in.w.end());
+        break;
+      case OpCompositeExtract:
+        out = {in.w[2]};
+        break;
+      case OpCompositeInsert:
+        out = {in.w[2], in.w[3]};
+        break;
+      case OpVectorShuffle:
+        out = {in.w[2], in.w[3]};
+        break;
       default:
         if (in.w.size() > 2) out.assign(in.w.begin() + 2, in.w.end());
     }
@@ -420,10 +524,16 @@ class Emitter {
   }
   static bool hasResult(Op op) {
     switch (op) {
-      case OpStore: case OpImageWrite: case OpNop: case OpLine: case OpNoLine: case OpControlBarrier:
+      case OpStore:
+      case OpImageWrite:
+      case OpNop:
+      case OpLine:
+      case OpNoLine:
+      case OpControlBarrier:
       case OpMemoryBarrier:
         return false;
-      default: return true;
+      default:
+        return true;
     }
   }
 
@@ -448,8 +558,9 @@ class Emitter {
       for (auto& in : b.body) {
         if (in.op == OpAccessChain || in.op == OpInBoundsAccessChain) {
           auto it = ptrs_.find(in.w[2]);
-          if (it == ptrs_.end()) no(localVars_.count(in.w[2]) ? "a function variable left after SSA (arrays, structs)"
-                                                              : "an access chain on a non-global pointer");
+          if (it == ptrs_.end())
+            no(localVars_.count(in.w[2]) ? "a function variable left after SSA (arrays, structs)"
+                                         : "an access chain on a non-global pointer");
           Ptr p = it->second;
           p.indices.insert(p.indices.end(), in.w.begin() + 3, in.w.end());
           ptrs_[in.w[1]] = p;
@@ -594,11 +705,16 @@ class Emitter {
   std::string lit(uint32_t id, uint32_t k, Kind kind) const {
     const uint32_t bits = consts_.at(id)[k];
     switch (kind) {
-      case Kind::F: return floatLit(bits);
-      case Kind::I: return "int32_t(" + std::to_string(int64_t(int32_t(bits))) + ")";
-      case Kind::U: return std::to_string(bits) + "u";
-      case Kind::B: return bits ? "true" : "false";
-      default: no("a constant of no value kind");
+      case Kind::F:
+        return floatLit(bits);
+      case Kind::I:
+        return "int32_t(" + std::to_string(int64_t(int32_t(bits))) + ")";
+      case Kind::U:
+        return std::to_string(bits) + "u";
+      case Kind::B:
+        return bits ? "true" : "false";
+      default:
+        no("a constant of no value kind");
     }
   }
   Kind kindOfId(uint32_t id) const {
@@ -625,10 +741,14 @@ class Emitter {
         case Kind::F:
           if (have != Kind::F) no("a float operand of another kind");
           return "L::bcF(" + s + ")";
-        case Kind::I: return "L::bcI(" + s + ")";
-        case Kind::U: return "L::bcU(" + s + ")";
-        case Kind::B: return "L::bm(" + s + ")";
-        default: no("an operand of no value kind");
+        case Kind::I:
+          return "L::bcI(" + s + ")";
+        case Kind::U:
+          return "L::bcU(" + s + ")";
+        case Kind::B:
+          return "L::bm(" + s + ")";
+        default:
+          no("an operand of no value kind");
       }
     }
     if (var(id)) no("internal: a varying operand in uniform code");
@@ -639,11 +759,16 @@ class Emitter {
   }
   static const char* ctype(Kind k, bool varying) {
     switch (k) {
-      case Kind::F: return varying ? "F" : "float";
-      case Kind::I: return varying ? "I" : "int32_t";
-      case Kind::U: return varying ? "U" : "uint32_t";
-      case Kind::B: return varying ? "M" : "bool";
-      default: return "void";
+      case Kind::F:
+        return varying ? "F" : "float";
+      case Kind::I:
+        return varying ? "I" : "int32_t";
+      case Kind::U:
+        return varying ? "U" : "uint32_t";
+      case Kind::B:
+        return varying ? "M" : "bool";
+      default:
+        return "void";
     }
   }
   void line(const std::string& s) { out_ << std::string(size_t(indent_) * 2, ' ') << s << "\n"; }
@@ -675,7 +800,7 @@ class Emitter {
     bool divergent;
     const LoopCtx* parent = nullptr;
     bool parentInBody = false;  // the enclosing loop's body holds this construct
-    std::string lm, sk;  // lanes in the loop; lanes that continued this iteration (divergent)
+    std::string lm, sk;         // lanes in the loop; lanes that continued this iteration (divergent)
     std::string brk, contLabel;
   };
   struct Ctx {
@@ -703,7 +828,8 @@ class Emitter {
       }
     }
     open("");
-    for (size_t i = 0; i < copies.size(); ++i) line("const auto t" + std::to_string(i) + " = " + copies[i].second + ";");
+    for (size_t i = 0; i < copies.size(); ++i)
+      line("const auto t" + std::to_string(i) + " = " + copies[i].second + ";");
     for (size_t i = 0; i < copies.size(); ++i) line(copies[i].first + " = t" + std::to_string(i) + ";");
     close();
   }
@@ -906,30 +1032,35 @@ class Emitter {
     const bool vy = var(id);
     for (uint32_t c = 0; c < v.comps; ++c) {
       std::vector<std::string> a;
-      for (uint32_t x : args) a.push_back(op(x, compsOf(x) == 1 ? 0 : c, opKind == Kind::None ? kindOfId(x) : opKind, vy));
+      for (uint32_t x : args)
+        a.push_back(op(x, compsOf(x) == 1 ? 0 : c, opKind == Kind::None ? kindOfId(x) : opKind, vy));
       std::string e = f(a, vy);
       // the operation's kind -> the result's (integer ops computed as signed/unsigned)
       const auto isInt = [](Kind k) { return k == Kind::I || k == Kind::U; };
       if (isInt(opKind) && isInt(v.kind) && opKind != v.kind) {
-        if (vy) e = std::string(v.kind == Kind::I ? "L::bcI(" : "L::bcU(") + e + ")";
-        else e = std::string(v.kind == Kind::I ? "int32_t(" : "uint32_t(") + e + ")";
+        if (vy)
+          e = std::string(v.kind == Kind::I ? "L::bcI(" : "L::bcU(") + e + ")";
+        else
+          e = std::string(v.kind == Kind::I ? "int32_t(" : "uint32_t(") + e + ")";
       }
       assign(id, c, e, mask);
     }
   }
   void binary(const Inst& in, const std::string& mask, Kind k, const std::string& o) {
-    componentwise(in, mask, k, [&](const std::vector<std::string>& a, bool) { return "(" + a[0] + " " + o + " " + a[1] + ")"; },
+    componentwise(in, mask, k,
+                  [&](const std::vector<std::string>& a, bool) { return "(" + a[0] + " " + o + " " + a[1] + ")"; },
                   {in.w[2], in.w[3]});
   }
   void call(const Inst& in, const std::string& mask, Kind k, const std::string& uni, const std::string& vary,
             const std::vector<uint32_t>& args) {
-    componentwise(in, mask, k,
-                  [&](const std::vector<std::string>& a, bool vy) {
-                    std::string s = (vy ? vary : uni) + "(";
-                    for (size_t i = 0; i < a.size(); ++i) s += (i ? ", " : "") + a[i];
-                    return s + ")";
-                  },
-                  args);
+    componentwise(
+        in, mask, k,
+        [&](const std::vector<std::string>& a, bool vy) {
+          std::string s = (vy ? vary : uni) + "(";
+          for (size_t i = 0; i < a.size(); ++i) s += (i ? ", " : "") + a[i];
+          return s + ")";
+        },
+        args);
   }
   void compare(const Inst& in, const std::string& mask, Kind k, const std::string& o, bool negate = false) {
     componentwise(in, mask, k,
@@ -945,10 +1076,17 @@ class Emitter {
 
   void emitInst(const Inst& in, const std::string& mask) {
     switch (in.op) {
-      case OpAccessChain: case OpInBoundsAccessChain: case OpImage: case OpNop: case OpLine: case OpNoLine:
+      case OpAccessChain:
+      case OpInBoundsAccessChain:
+      case OpImage:
+      case OpNop:
+      case OpLine:
+      case OpNoLine:
         return;
-      case OpLoad: return emitLoad(in, mask);
-      case OpStore: return emitStore(in, mask);
+      case OpLoad:
+        return emitLoad(in, mask);
+      case OpStore:
+        return emitStore(in, mask);
       case OpCopyObject: {
         const Value& v = values_.at(in.w[1]);
         for (uint32_t c = 0; c < v.comps; ++c) assign(in.w[1], c, op(in.w[2], c, v.kind, var(in.w[1])), mask);
@@ -958,11 +1096,13 @@ class Emitter {
         const Value& v = values_.at(in.w[1]);
         uint32_t c = 0;
         for (size_t k = 2; k < in.w.size(); ++k)
-          for (uint32_t j = 0; j < compsOf(in.w[k]); ++j) assign(in.w[1], c++, op(in.w[k], j, v.kind, var(in.w[1])), mask);
+          for (uint32_t j = 0; j < compsOf(in.w[k]); ++j)
+            assign(in.w[1], c++, op(in.w[k], j, v.kind, var(in.w[1])), mask);
         if (c != v.comps) no("a composite of arrays or structs");
         return;
       }
-      case OpCompositeExtract: case OpCompositeInsert: {
+      case OpCompositeExtract:
+      case OpCompositeInsert: {
         const bool insert = in.op == OpCompositeInsert;
         const uint32_t src = insert ? in.w[3] : in.w[2];
         const uint32_t srcType = consts_.count(src) ? constType_.at(src) : values_.at(src).type;
@@ -980,8 +1120,9 @@ class Emitter {
           const uint32_t n = flatCount(t);
           for (uint32_t c = 0; c < v.comps; ++c)
             assign(in.w[1], c,
-                   c >= first && c < first + n ? op(in.w[2], compsOf(in.w[2]) == 1 ? 0 : c - first, v.kind, var(in.w[1]))
-                                               : op(src, c, v.kind, var(in.w[1])),
+                   c >= first && c < first + n
+                       ? op(in.w[2], compsOf(in.w[2]) == 1 ? 0 : c - first, v.kind, var(in.w[1]))
+                       : op(src, c, v.kind, var(in.w[1])),
                    mask);
         }
         return;
@@ -997,21 +1138,30 @@ class Emitter {
         }
         return;
       }
-      case OpFAdd: return binary(in, mask, Kind::F, "+");
-      case OpFSub: return binary(in, mask, Kind::F, "-");
-      case OpFMul: return binary(in, mask, Kind::F, "*");
-      case OpFDiv: return binary(in, mask, Kind::F, "/");
-      case OpVectorTimesScalar: return binary(in, mask, Kind::F, "*");
+      case OpFAdd:
+        return binary(in, mask, Kind::F, "+");
+      case OpFSub:
+        return binary(in, mask, Kind::F, "-");
+      case OpFMul:
+        return binary(in, mask, Kind::F, "*");
+      case OpFDiv:
+        return binary(in, mask, Kind::F, "/");
+      case OpVectorTimesScalar:
+        return binary(in, mask, Kind::F, "*");
       case OpFNegate:
-        return componentwise(in, mask, Kind::F, [](const std::vector<std::string>& a, bool) { return "(-" + a[0] + ")"; },
-                             {in.w[2]});
-      case OpFMod: return call(in, mask, Kind::F, "::squall::cpu::glsl::mod", "L::fmod", {in.w[2], in.w[3]});
-      case OpIAdd: return binary(in, mask, resultKind(in), "+");
-      case OpISub: return binary(in, mask, resultKind(in), "-");
-      case OpIMul: return binary(in, mask, resultKind(in), "*");
+        return componentwise(in, mask, Kind::F,
+                             [](const std::vector<std::string>& a, bool) { return "(-" + a[0] + ")"; }, {in.w[2]});
+      case OpFMod:
+        return call(in, mask, Kind::F, "::squall::cpu::glsl::mod", "L::fmod", {in.w[2], in.w[3]});
+      case OpIAdd:
+        return binary(in, mask, resultKind(in), "+");
+      case OpISub:
+        return binary(in, mask, resultKind(in), "-");
+      case OpIMul:
+        return binary(in, mask, resultKind(in), "*");
       case OpSNegate:
-        return componentwise(in, mask, resultKind(in), [](const std::vector<std::string>& a, bool) { return "(-" + a[0] + ")"; },
-                             {in.w[2]});
+        return componentwise(in, mask, resultKind(in),
+                             [](const std::vector<std::string>& a, bool) { return "(-" + a[0] + ")"; }, {in.w[2]});
       case OpSDiv:
         return componentwise(in, mask, Kind::I,
                              [](const std::vector<std::string>& a, bool vy) {
@@ -1056,46 +1206,68 @@ class Emitter {
                                return vy ? "L::sar(" + a[0] + ", " + a[1] + ")" : "(" + a[0] + " >> " + a[1] + ")";
                              },
                              {in.w[2], in.w[3]});
-      case OpBitwiseAnd: return binary(in, mask, resultKind(in), "&");
-      case OpBitwiseOr: return binary(in, mask, resultKind(in), "|");
-      case OpBitwiseXor: return binary(in, mask, resultKind(in), "^");
+      case OpBitwiseAnd:
+        return binary(in, mask, resultKind(in), "&");
+      case OpBitwiseOr:
+        return binary(in, mask, resultKind(in), "|");
+      case OpBitwiseXor:
+        return binary(in, mask, resultKind(in), "^");
       case OpNot:
-        return componentwise(in, mask, resultKind(in), [](const std::vector<std::string>& a, bool) { return "(~" + a[0] + ")"; },
-                             {in.w[2]});
+        return componentwise(in, mask, resultKind(in),
+                             [](const std::vector<std::string>& a, bool) { return "(~" + a[0] + ")"; }, {in.w[2]});
       // Comparisons as the scalar translation's C++ operators (SPIRV-Cross writes the unordered
       // ones as the negated ordered ones).
-      case OpFOrdEqual: return compare(in, mask, Kind::F, "==");
-      case OpFOrdNotEqual: case OpFUnordNotEqual: return compare(in, mask, Kind::F, "!=");
-      case OpFOrdLessThan: return compare(in, mask, Kind::F, "<");
-      case OpFOrdGreaterThan: return compare(in, mask, Kind::F, ">");
-      case OpFOrdLessThanEqual: return compare(in, mask, Kind::F, "<=");
-      case OpFOrdGreaterThanEqual: return compare(in, mask, Kind::F, ">=");
-      case OpFUnordLessThan: return compare(in, mask, Kind::F, ">=", true);
-      case OpFUnordGreaterThan: return compare(in, mask, Kind::F, "<=", true);
-      case OpFUnordLessThanEqual: return compare(in, mask, Kind::F, ">", true);
-      case OpFUnordGreaterThanEqual: return compare(in, mask, Kind::F, "<", true);
-      case OpIEqual: return compare(in, mask, kindOfId(in.w[2]) == Kind::I ? Kind::I : Kind::U, "==");
-      case OpINotEqual: return compare(in, mask, kindOfId(in.w[2]) == Kind::I ? Kind::I : Kind::U, "!=");
-      case OpSLessThan: return compare(in, mask, Kind::I, "<");
-      case OpSGreaterThan: return compare(in, mask, Kind::I, ">");
-      case OpSLessThanEqual: return compare(in, mask, Kind::I, "<=");
-      case OpSGreaterThanEqual: return compare(in, mask, Kind::I, ">=");
-      case OpULessThan: return compare(in, mask, Kind::U, "<");
-      case OpUGreaterThan: return compare(in, mask, Kind::U, ">");
-      case OpULessThanEqual: return compare(in, mask, Kind::U, "<=");
-      case OpUGreaterThanEqual: return compare(in, mask, Kind::U, ">=");
+      case OpFOrdEqual:
+        return compare(in, mask, Kind::F, "==");
+      case OpFOrdNotEqual:
+      case OpFUnordNotEqual:
+        return compare(in, mask, Kind::F, "!=");
+      case OpFOrdLessThan:
+        return compare(in, mask, Kind::F, "<");
+      case OpFOrdGreaterThan:
+        return compare(in, mask, Kind::F, ">");
+      case OpFOrdLessThanEqual:
+        return compare(in, mask, Kind::F, "<=");
+      case OpFOrdGreaterThanEqual:
+        return compare(in, mask, Kind::F, ">=");
+      case OpFUnordLessThan:
+        return compare(in, mask, Kind::F, ">=", true);
+      case OpFUnordGreaterThan:
+        return compare(in, mask, Kind::F, "<=", true);
+      case OpFUnordLessThanEqual:
+        return compare(in, mask, Kind::F, ">", true);
+      case OpFUnordGreaterThanEqual:
+        return compare(in, mask, Kind::F, "<", true);
+      case OpIEqual:
+        return compare(in, mask, kindOfId(in.w[2]) == Kind::I ? Kind::I : Kind::U, "==");
+      case OpINotEqual:
+        return compare(in, mask, kindOfId(in.w[2]) == Kind::I ? Kind::I : Kind::U, "!=");
+      case OpSLessThan:
+        return compare(in, mask, Kind::I, "<");
+      case OpSGreaterThan:
+        return compare(in, mask, Kind::I, ">");
+      case OpSLessThanEqual:
+        return compare(in, mask, Kind::I, "<=");
+      case OpSGreaterThanEqual:
+        return compare(in, mask, Kind::I, ">=");
+      case OpULessThan:
+        return compare(in, mask, Kind::U, "<");
+      case OpUGreaterThan:
+        return compare(in, mask, Kind::U, ">");
+      case OpULessThanEqual:
+        return compare(in, mask, Kind::U, "<=");
+      case OpUGreaterThanEqual:
+        return compare(in, mask, Kind::U, ">=");
       case OpLogicalAnd:
-        return componentwise(in, mask, Kind::B,
-                             [](const std::vector<std::string>& a, bool vy) {
-                               return "(" + a[0] + (vy ? " & " : " && ") + a[1] + ")";
-                             },
-                             {in.w[2], in.w[3]});
+        return componentwise(
+            in, mask, Kind::B,
+            [](const std::vector<std::string>& a, bool vy) { return "(" + a[0] + (vy ? " & " : " && ") + a[1] + ")"; },
+            {in.w[2], in.w[3]});
       case OpLogicalOr:
-        return componentwise(in, mask, Kind::B,
-                             [](const std::vector<std::string>& a, bool vy) {
-                               return "(" + a[0] + (vy ? " | " : " || ") + a[1] + ")";
-                             },
-                             {in.w[2], in.w[3]});
+        return componentwise(
+            in, mask, Kind::B,
+            [](const std::vector<std::string>& a, bool vy) { return "(" + a[0] + (vy ? " | " : " || ") + a[1] + ")"; },
+            {in.w[2], in.w[3]});
       case OpLogicalNot:
         return componentwise(in, mask, Kind::B,
                              [](const std::vector<std::string>& a, bool vy) { return (vy ? "(~" : "(!") + a[0] + ")"; },
@@ -1119,11 +1291,13 @@ class Emitter {
         for (uint32_t c = 0; c < v.comps; ++c) {
           const std::string cond = op(in.w[2], compsOf(in.w[2]) == 1 ? 0 : c, Kind::B, vy);
           const std::string a = op(in.w[3], c, v.kind, vy), e = op(in.w[4], c, v.kind, vy);
-          assign(id, c, vy ? "L::sel(" + cond + ", " + a + ", " + e + ")" : "(" + cond + " ? " + a + " : " + e + ")", mask);
+          assign(id, c, vy ? "L::sel(" + cond + ", " + a + ", " + e + ")" : "(" + cond + " ? " + a + " : " + e + ")",
+                 mask);
         }
         return;
       }
-      case OpAny: case OpAll: {
+      case OpAny:
+      case OpAll: {
         const uint32_t id = in.w[1];
         const bool vy = var(id);
         std::string e;
@@ -1155,12 +1329,12 @@ class Emitter {
         const Kind to = resultKind(in), from = kindOfId(in.w[2]);
         if (to == from || (to != Kind::F && from != Kind::F))
           return componentwise(in, mask, to, [](const std::vector<std::string>& a, bool) { return a[0]; }, {in.w[2]});
-        if (to == Kind::F)
-          return call(in, mask, from, "std::bit_cast<float>", "L::asF", {in.w[2]});
+        if (to == Kind::F) return call(in, mask, from, "std::bit_cast<float>", "L::asF", {in.w[2]});
         return call(in, mask, Kind::F, to == Kind::I ? "std::bit_cast<int32_t>" : "std::bit_cast<uint32_t>",
                     to == Kind::I ? "L::asI" : "L::asU", {in.w[2]});
       }
-      case OpExtInst: return emitExt(in, mask);
+      case OpExtInst:
+        return emitExt(in, mask);
       case OpArrayLength: {  // RuntimeArray::length(): the bound range's bytes from the array / stride
         const uint32_t root = ptrs_.at(in.w[2]).root;
         const uint32_t block = types_.at(globals_.at(root).first).elem;
@@ -1173,12 +1347,18 @@ class Emitter {
              std::to_string(dec(arrayType, DecorationArrayStride)) + ")); }");
         return;
       }
-      case OpImageFetch: case OpImageSampleExplicitLod: case OpImageRead: case OpImageQuerySizeLod:
+      case OpImageFetch:
+      case OpImageSampleExplicitLod:
+      case OpImageRead:
+      case OpImageQuerySizeLod:
       case OpImageQuerySize:
         return emitImage(in, mask);
-      case OpImageWrite: return emitImageWrite(in, mask);
-      case OpControlBarrier: no("barrier() (OpControlBarrier)");
-      case OpMemoryBarrier: no("memory barriers");
+      case OpImageWrite:
+        return emitImageWrite(in, mask);
+      case OpControlBarrier:
+        no("barrier() (OpControlBarrier)");
+      case OpMemoryBarrier:
+        no("memory barriers");
       default:
         if (in.op >= OpAtomicLoad && in.op <= OpAtomicXor) no("atomics");
         no(opName(in.op));
@@ -1201,39 +1381,69 @@ class Emitter {
     const std::string G = "::squall::cpu::glsl::";
     switch (e) {
       case GLSLstd450FAbs:
-        return componentwise(in, mask, Kind::F,
-                             [](const std::vector<std::string>& a, bool vy) {
-                               return vy ? "L::fabs(" + a[0] + ")" : "(" + a[0] + " >= 0.0f ? " + a[0] + " : -" + a[0] + ")";
-                             },
-                             args);
-      case GLSLstd450Floor: return call(in, mask, Kind::F, "std::floor", "L::floor", args);
-      case GLSLstd450Ceil: return call(in, mask, Kind::F, "std::ceil", "L::ceil", args);
-      case GLSLstd450Trunc: return call(in, mask, Kind::F, "std::trunc", "L::trunc", args);
-      case GLSLstd450Fract: return call(in, mask, Kind::F, G + "fract", "L::fract", args);
-      case GLSLstd450FMin: return call(in, mask, Kind::F, G + "min", "L::fmin", args);
-      case GLSLstd450FMax: return call(in, mask, Kind::F, G + "max", "L::fmax", args);
-      case GLSLstd450SMin: return call(in, mask, Kind::I, G + "min", "L::smin", args);
-      case GLSLstd450SMax: return call(in, mask, Kind::I, G + "max", "L::smax", args);
-      case GLSLstd450UMin: return call(in, mask, Kind::U, G + "min", "L::umin", args);
-      case GLSLstd450UMax: return call(in, mask, Kind::U, G + "max", "L::umax", args);
-      case GLSLstd450FClamp: return call(in, mask, Kind::F, G + "clamp", "L::fclamp", args);
-      case GLSLstd450SClamp: return call(in, mask, Kind::I, G + "clamp", "L::sclamp", args);
-      case GLSLstd450UClamp: return call(in, mask, Kind::U, G + "clamp", "L::uclamp", args);
-      case GLSLstd450FMix: return call(in, mask, Kind::F, G + "mix", "L::mix", args);
-      case GLSLstd450Step: return call(in, mask, Kind::F, G + "step", "L::step", args);
-      case GLSLstd450SmoothStep: return call(in, mask, Kind::F, G + "smoothstep", "L::smoothstep", args);
-      case GLSLstd450Sqrt: return call(in, mask, Kind::F, "std::sqrt", "L::sqrt", args);
-      case GLSLstd450InverseSqrt: return call(in, mask, Kind::F, G + "inversesqrt", "L::inversesqrt", args);
-      case GLSLstd450Sin: return call(in, mask, Kind::F, G + "sin", "L::sin", args);
-      case GLSLstd450Cos: return call(in, mask, Kind::F, G + "cos", "L::cos", args);
-      case GLSLstd450Exp: return call(in, mask, Kind::F, G + "exp", "L::exp", args);
-      case GLSLstd450Exp2: return call(in, mask, Kind::F, G + "exp2", "L::exp2", args);
-      case GLSLstd450Log: return call(in, mask, Kind::F, G + "log", "L::log", args);
-      case GLSLstd450Log2: return call(in, mask, Kind::F, G + "log2", "L::log2", args);
-      case GLSLstd450Pow: return call(in, mask, Kind::F, G + "pow", "L::pow", args);
-      case GLSLstd450Atan: return call(in, mask, Kind::F, G + "atan", "L::atan", args);
-      case GLSLstd450Atan2: return call(in, mask, Kind::F, G + "atan", "L::atan2", args);
-      case GLSLstd450Length: case GLSLstd450Distance: case GLSLstd450Normalize: {
+        return componentwise(
+            in, mask, Kind::F,
+            [](const std::vector<std::string>& a, bool vy) {
+              return vy ? "L::fabs(" + a[0] + ")" : "(" + a[0] + " >= 0.0f ? " + a[0] + " : -" + a[0] + ")";
+            },
+            args);
+      case GLSLstd450Floor:
+        return call(in, mask, Kind::F, "std::floor", "L::floor", args);
+      case GLSLstd450Ceil:
+        return call(in, mask, Kind::F, "std::ceil", "L::ceil", args);
+      case GLSLstd450Trunc:
+        return call(in, mask, Kind::F, "std::trunc", "L::trunc", args);
+      case GLSLstd450Fract:
+        return call(in, mask, Kind::F, G + "fract", "L::fract", args);
+      case GLSLstd450FMin:
+        return call(in, mask, Kind::F, G + "min", "L::fmin", args);
+      case GLSLstd450FMax:
+        return call(in, mask, Kind::F, G + "max", "L::fmax", args);
+      case GLSLstd450SMin:
+        return call(in, mask, Kind::I, G + "min", "L::smin", args);
+      case GLSLstd450SMax:
+        return call(in, mask, Kind::I, G + "max", "L::smax", args);
+      case GLSLstd450UMin:
+        return call(in, mask, Kind::U, G + "min", "L::umin", args);
+      case GLSLstd450UMax:
+        return call(in, mask, Kind::U, G + "max", "L::umax", args);
+      case GLSLstd450FClamp:
+        return call(in, mask, Kind::F, G + "clamp", "L::fclamp", args);
+      case GLSLstd450SClamp:
+        return call(in, mask, Kind::I, G + "clamp", "L::sclamp", args);
+      case GLSLstd450UClamp:
+        return call(in, mask, Kind::U, G + "clamp", "L::uclamp", args);
+      case GLSLstd450FMix:
+        return call(in, mask, Kind::F, G + "mix", "L::mix", args);
+      case GLSLstd450Step:
+        return call(in, mask, Kind::F, G + "step", "L::step", args);
+      case GLSLstd450SmoothStep:
+        return call(in, mask, Kind::F, G + "smoothstep", "L::smoothstep", args);
+      case GLSLstd450Sqrt:
+        return call(in, mask, Kind::F, "std::sqrt", "L::sqrt", args);
+      case GLSLstd450InverseSqrt:
+        return call(in, mask, Kind::F, G + "inversesqrt", "L::inversesqrt", args);
+      case GLSLstd450Sin:
+        return call(in, mask, Kind::F, G + "sin", "L::sin", args);
+      case GLSLstd450Cos:
+        return call(in, mask, Kind::F, G + "cos", "L::cos", args);
+      case GLSLstd450Exp:
+        return call(in, mask, Kind::F, G + "exp", "L::exp", args);
+      case GLSLstd450Exp2:
+        return call(in, mask, Kind::F, G + "exp2", "L::exp2", args);
+      case GLSLstd450Log:
+        return call(in, mask, Kind::F, G + "log", "L::log", args);
+      case GLSLstd450Log2:
+        return call(in, mask, Kind::F, G + "log2", "L::log2", args);
+      case GLSLstd450Pow:
+        return call(in, mask, Kind::F, G + "pow", "L::pow", args);
+      case GLSLstd450Atan:
+        return call(in, mask, Kind::F, G + "atan", "L::atan", args);
+      case GLSLstd450Atan2:
+        return call(in, mask, Kind::F, G + "atan", "L::atan2", args);
+      case GLSLstd450Length:
+      case GLSLstd450Distance:
+      case GLSLstd450Normalize: {
         // glm::length(v) = sqrt(dot(v, v)) (a scalar: abs); distance(p0, p1) = length(p1 - p0);
         // normalize(v) = v * inversesqrt(dot(v, v)) (func_geometric.inl).
         const bool vy = var(id);
@@ -1253,7 +1463,8 @@ class Emitter {
         }
         return;
       }
-      default: no("GLSL.std.450 instruction " + std::to_string(e));
+      default:
+        no("GLSL.std.450 instruction " + std::to_string(e));
     }
   }
 
@@ -1270,14 +1481,20 @@ class Emitter {
       const Kind k = kindOf(img.elem);
       std::string prefix = k == Kind::I ? "i" : k == Kind::U ? "u" : "";
       std::string dim;
-      if (img.dim == Dim2D) dim = img.arrayed ? "2DArray" : "2D";
-      else if (img.dim == Dim3D && !img.arrayed) dim = "3D";
-      else if (img.dim == DimCube && !img.arrayed && sampled) dim = "Cube";
-      else no("this image dimension");
+      if (img.dim == Dim2D)
+        dim = img.arrayed ? "2DArray" : "2D";
+      else if (img.dim == Dim3D && !img.arrayed)
+        dim = "3D";
+      else if (img.dim == DimCube && !img.arrayed && sampled)
+        dim = "Cube";
+      else
+        no("this image dimension");
       if (img.depth == 1 || img.ms) no("shadow or multisampled images");
       const std::string type = prefix + (sampled ? "sampler" : "image") + dim;
-      declaredResources_[root] = {type, "::squall::cpu::Bindings::slot(" + std::to_string(dec(root, DecorationDescriptorSet)) +
-                                            ", " + std::to_string(dec(root, DecorationBinding)) + ")",
+      declaredResources_[root] = {type,
+                                  "::squall::cpu::Bindings::slot(" +
+                                      std::to_string(dec(root, DecorationDescriptorSet)) + ", " +
+                                      std::to_string(dec(root, DecorationBinding)) + ")",
                                   sampled, img.dim == Dim2D && !img.arrayed ? 2u : 3u};
     }
     return "r" + hexId(root);
@@ -1343,8 +1560,9 @@ class Emitter {
       open("");
       line("const int l = 0;");
       line("const auto r = " + e + ";");
-      for (uint32_t c = 0; c < n; ++c) line(name(id, c) + " = " + (values_.at(id).kind == Kind::U ? "uint32_t" : "int32_t") +
-                                            "(r[" + std::to_string(c) + "]);");
+      for (uint32_t c = 0; c < n; ++c)
+        line(name(id, c) + " = " + (values_.at(id).kind == Kind::U ? "uint32_t" : "int32_t") + "(r[" +
+             std::to_string(c) + "]);");
       close();
       return;
     }
@@ -1352,15 +1570,18 @@ class Emitter {
     const uint32_t cn = compsOf(coord);
     if (in.op == OpImageRead) {
       if (ri.sampled || in.w.size() > 4) no("image read operands");
-      laneCall(id, mask, G + "imageLoad(" + r + ", " + laneVec(cn == 2 ? "glm::ivec2" : "glm::ivec3", coord, cn) + ")", true);
+      laneCall(id, mask, G + "imageLoad(" + r + ", " + laneVec(cn == 2 ? "glm::ivec2" : "glm::ivec3", coord, cn) + ")",
+               true);
       return;
     }
     const uint32_t mask0 = in.w.size() > 4 ? in.w[4] : 0;
     if (in.op == OpImageFetch) {
       if (mask0 != 0 && mask0 != ImageOperandsLodMask) no("texelFetch operands other than the level");
       const std::string lod = mask0 ? laneOf(in.w[5], 0) : "0";
-      laneCall(id, mask, G + "texelFetch(" + r + ", " + laneVec(cn == 2 ? "glm::ivec2" : "glm::ivec3", coord, cn) + ", " + lod + ")",
-               true);
+      laneCall(
+          id, mask,
+          G + "texelFetch(" + r + ", " + laneVec(cn == 2 ? "glm::ivec2" : "glm::ivec3", coord, cn) + ", " + lod + ")",
+          true);
       return;
     }
     // OpImageSampleExplicitLod with Lod only (Grad, offsets: scalar).
@@ -1395,8 +1616,9 @@ class Emitter {
     const char* vt = k == Kind::F ? "glm::vec4" : k == Kind::I ? "glm::ivec4" : "glm::uvec4";
     if (compsOf(texel) != 4) no("an image write of fewer than 4 components");
     const bool vy = var(coord) || var(texel);
-    const std::string e = "::squall::cpu::glsl::imageStore(" + r + ", " + laneVec(cn == 2 ? "glm::ivec2" : "glm::ivec3", coord, cn) +
-                          ", " + laneVec(vt, texel, 4) + ")";
+    const std::string e = "::squall::cpu::glsl::imageStore(" + r + ", " +
+                          laneVec(cn == 2 ? "glm::ivec2" : "glm::ivec3", coord, cn) + ", " + laneVec(vt, texel, 4) +
+                          ")";
     (void)vy;
     // A store runs for every lane of the mask (the scalar path stores once per invocation).
     open("for (int l = 0; l < N; ++l)");
@@ -1417,10 +1639,16 @@ class Emitter {
   uint32_t typeBytes(uint32_t t, uint32_t matrixStride) const {
     const Type& ty = types_.at(t);
     switch (ty.op) {
-      case OpTypeBool: case OpTypeInt: case OpTypeFloat: return 4;
-      case OpTypeVector: return 4 * ty.count;
-      case OpTypeMatrix: return matrixStride * ty.count;
-      case OpTypeArray: return dec(t, DecorationArrayStride) * ty.count;
+      case OpTypeBool:
+      case OpTypeInt:
+      case OpTypeFloat:
+        return 4;
+      case OpTypeVector:
+        return 4 * ty.count;
+      case OpTypeMatrix:
+        return matrixStride * ty.count;
+      case OpTypeArray:
+        return dec(t, DecorationArrayStride) * ty.count;
       case OpTypeStruct: {
         uint32_t end = 0;
         for (uint32_t m = 0; m < ty.members.size(); ++m)
@@ -1428,7 +1656,8 @@ class Emitter {
                                   typeBytes(ty.members[m], memberDec(t, m, DecorationMatrixStride)));
         return end;
       }
-      default: no("a buffer member of this type");
+      default:
+        no("a buffer member of this type");
     }
   }
   // The address an access chain names, as the scalar translation's block structs compute it
@@ -1443,8 +1672,8 @@ class Emitter {
     if (sc == StorageClassPushConstant) {
       a.base = "pushBase";
     } else {
-      a.base = "b.buffers[::squall::cpu::Bindings::slot(" + std::to_string(dec(p.root, DecorationDescriptorSet)) + ", " +
-               std::to_string(dec(p.root, DecorationBinding)) + ")].data";
+      a.base = "b.buffers[::squall::cpu::Bindings::slot(" + std::to_string(dec(p.root, DecorationDescriptorSet)) +
+               ", " + std::to_string(dec(p.root, DecorationBinding)) + ")].data";
     }
     uint32_t t = types_.at(g.first).elem;
     uint32_t offset = 0;  // constant bytes not yet added to p
@@ -1476,9 +1705,10 @@ class Emitter {
           offset += c * stride;
         } else {
           flush();
-          a.steps.push_back("if (p) { const size_t i = size_t(" + laneOf(x, 0) + "); if (i >= " + std::to_string(ty.count) +
-                            ") { ::squall::cpu::detail::reportOutOfBounds(\"array\", p, i, " + std::to_string(ty.count) +
-                            "); p = nullptr; } else p += i * " + std::to_string(stride) + "; }");
+          a.steps.push_back(
+              "if (p) { const size_t i = size_t(" + laneOf(x, 0) + "); if (i >= " + std::to_string(ty.count) +
+              ") { ::squall::cpu::detail::reportOutOfBounds(\"array\", p, i, " + std::to_string(ty.count) +
+              "); p = nullptr; } else p += i * " + std::to_string(stride) + "; }");
         }
         t = ty.elem;
       } else if (ty.op == OpTypeMatrix || ty.op == OpTypeVector) {
@@ -1535,13 +1765,26 @@ class Emitter {
         const std::string k = std::to_string(first + c);
         std::string e;
         switch (bi) {
-          case BuiltInGlobalInvocationId: e = "B.gid[" + k + "]"; break;
-          case BuiltInLocalInvocationId: e = "B.lid[" + k + "]"; break;
-          case BuiltInLocalInvocationIndex: e = "B.lidx"; break;
-          case BuiltInWorkgroupId: e = "B.group[" + k + "]"; break;
-          case BuiltInNumWorkgroups: e = "B.groups[" + k + "]"; break;
-          case BuiltInWorkgroupSize: e = "B.size[" + k + "]"; break;
-          default: no("this built-in");
+          case BuiltInGlobalInvocationId:
+            e = "B.gid[" + k + "]";
+            break;
+          case BuiltInLocalInvocationId:
+            e = "B.lid[" + k + "]";
+            break;
+          case BuiltInLocalInvocationIndex:
+            e = "B.lidx";
+            break;
+          case BuiltInWorkgroupId:
+            e = "B.group[" + k + "]";
+            break;
+          case BuiltInNumWorkgroups:
+            e = "B.groups[" + k + "]";
+            break;
+          case BuiltInWorkgroupSize:
+            e = "B.size[" + k + "]";
+            break;
+          default:
+            no("this built-in");
         }
         if (v.kind == Kind::I) e = var(id) ? "L::bcI(" + e + ")" : "int32_t(" + e + ")";
         assign(id, c, e, mask);
@@ -1557,7 +1800,8 @@ class Emitter {
       for (uint32_t c = 0; c < v.comps; ++c) {
         line(std::string(scalarType(v.kind)) + " x" + std::to_string(c) + " = 0;");
         line("if (p) std::memcpy(&x" + std::to_string(c) + ", p + " + std::to_string(componentOffset(a, c)) + ", 4);");
-        line(name(id, c) + " = " + (v.kind == Kind::B ? "x" + std::to_string(c) + " != 0" : "x" + std::to_string(c)) + ";");
+        line(name(id, c) + " = " + (v.kind == Kind::B ? "x" + std::to_string(c) + " != 0" : "x" + std::to_string(c)) +
+             ";");
       }
       close();
       return;
@@ -1592,8 +1836,8 @@ class Emitter {
     line(pointerFor(a));
     open("if (p)");
     for (uint32_t c = 0; c < compsOf(value); ++c) {
-      line("const " + std::string(scalarType(leafKind)) + " x" + std::to_string(c) + " = " + scalarType(leafKind) + "(" +
-           laneOf(value, c) + ");");
+      line("const " + std::string(scalarType(leafKind)) + " x" + std::to_string(c) + " = " + scalarType(leafKind) +
+           "(" + laneOf(value, c) + ");");
       line("std::memcpy(p + " + std::to_string(componentOffset(a, c)) + ", &x" + std::to_string(c) + ", 4);");
     }
     close();
@@ -1622,10 +1866,12 @@ class Emitter {
     s << "#pragma GCC diagnostic ignored \"-Wunused-but-set-variable\"\n";
     s << "struct SquallLanes\n{\n";
     s << "  template <int N>\n";
-    s << "  static void compute(const ::squall::cpu::Bindings& b, glm::uvec3 group, glm::uvec3 groups, glm::uvec3 size, "
+    s << "  static void compute(const ::squall::cpu::Bindings& b, glm::uvec3 group, glm::uvec3 groups, glm::uvec3 "
+         "size, "
          "uint32_t first, uint32_t count)\n  {\n";
     s << "    using L = ::squall::cpu::lanes::Ops<N>;\n";
-    s << "    using F = typename L::F;\n    using I = typename L::I;\n    using U = typename L::U;\n    using M = typename L::M;\n";
+    s << "    using F = typename L::F;\n    using I = typename L::I;\n    using U = typename L::U;\n    using M = "
+         "typename L::M;\n";
     s << "    const ::squall::cpu::lanes::ComputeBatch<N> B(group, groups, size, first);\n";
     s << "    std::byte* const pushBase = const_cast<std::byte*>(b.pushData);\n";
     for (auto& [root, ri] : declaredResources_)

@@ -162,15 +162,15 @@ struct Ops {
     for (int i = 0; i < N; ++i) r[i] = std::trunc(x[i]);
     return r;
   }
-  SQUALL_LANE_OP F fract(F x) { return x - floor(x); }                  // glm: x - floor(x)
-  SQUALL_LANE_OP F fmod(F a, F b) { return a - b * floor(a / b); }      // glm::mod (compute_mod)
+  SQUALL_LANE_OP F fract(F x) { return x - floor(x); }                    // glm: x - floor(x)
+  SQUALL_LANE_OP F fmod(F a, F b) { return a - b * floor(a / b); }        // glm::mod (compute_mod)
   SQUALL_LANE_OP F mix(F x, F y, F a) { return x * (1.0f - a) + y * a; }  // compute_mix
   SQUALL_LANE_OP F step(F edge, F x) { return x < edge ? splat<N>(0.0f) : splat<N>(1.0f); }
   SQUALL_LANE_OP F smoothstep(F e0, F e1, F x) {  // glm::smoothstep
     const F t = fclamp((x - e0) / (e1 - e0), splat<N>(0.0f), splat<N>(1.0f));
     return t * t * (3.0f - 2.0f * t);
   }
-  SQUALL_LANE_OP F sqrt(F x) { return lanes::sqrt<N>(x); }  // correctly rounded, as std::sqrt
+  SQUALL_LANE_OP F sqrt(F x) { return lanes::sqrt<N>(x); }                // correctly rounded, as std::sqrt
   SQUALL_LANE_OP F inversesqrt(F x) { return 1.0f / lanes::sqrt<N>(x); }  // glm: 1 / sqrt(x)
   SQUALL_LANE_OP F sin(F x) {
     F s, c;
