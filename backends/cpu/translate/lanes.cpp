@@ -1569,7 +1569,7 @@ class Emitter {
     const uint32_t coord = in.w[3];
     const uint32_t cn = compsOf(coord);
     if (in.op == OpImageRead) {
-      if (ri.sampled || in.w.size() > 4) no("image read operands");
+      if (ri.sampled || (in.w.size() > 4 && !onlySignedness(in.w[4]))) no("image read operands");
       laneCall(id, mask, G + "imageLoad(" + r + ", " + laneVec(cn == 2 ? "glm::ivec2" : "glm::ivec3", coord, cn) + ")",
                true);
       return;
@@ -1605,8 +1605,14 @@ class Emitter {
              true);
   }
 
+  // SignExtend / ZeroExtend (SPIR-V 1.4 signedness hints on integer texels) and nothing else:
+  // the scalar translation's imageLoad/imageStore take the image's own signedness, as here.
+  static bool onlySignedness(uint32_t operands) {
+    return (operands & ~uint32_t(ImageOperandsSignExtendMask | ImageOperandsZeroExtendMask)) == 0;
+  }
+
   void emitImageWrite(const Inst& in, const std::string& mask) {
-    if (in.w.size() > 3) no("image write operands");
+    if (in.w.size() > 3 && !onlySignedness(in.w[3])) no("image write operands");
     const std::string r = resource(in.w[0]);
     const ResourceInfo& ri = declaredResources_.at(resources_.at(in.w[0]));
     if (ri.sampled) no("a write to a sampled image");
