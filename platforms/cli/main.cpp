@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <iostream>
 
 int main(int argc, char** argv) {
@@ -98,19 +99,27 @@ int main(int argc, char** argv) {
   bake->add_flag("--validation", bk.validation, "Run with the API validation layer and print its messages");
 
   CLI11_PARSE(app, argc, argv);
-  try {
-    if (*devices) return squall::cli::devices();
-    if (*conf) return squall::cli::conformance(backend, platform, only, !noValidation);
-    if (*amber) return squall::cli::amber(amberFiles, amberBackend, amberPlatform, !amberNoValidation);
-    if (*render) return squall::cli::render(r);
-    if (*show) return squall::cli::tiersShow(tierName, backend, platform, tierSets);
-    if (*tiers) return squall::cli::tiers();
-    if (*bench) return squall::cli::bench(b);
-    if (*report) return squall::cli::report(rep);
-    if (*bake) return squall::cli::bake(bk);
-  } catch (const std::exception& e) {
-    std::cerr << "squall: error: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+  const int code = [&] {
+    try {
+      if (*devices) return squall::cli::devices();
+      if (*conf) return squall::cli::conformance(backend, platform, only, !noValidation);
+      if (*amber) return squall::cli::amber(amberFiles, amberBackend, amberPlatform, !amberNoValidation);
+      if (*render) return squall::cli::render(r);
+      if (*show) return squall::cli::tiersShow(tierName, backend, platform, tierSets);
+      if (*tiers) return squall::cli::tiers();
+      if (*bench) return squall::cli::bench(b);
+      if (*report) return squall::cli::report(rep);
+      if (*bake) return squall::cli::bake(bk);
+    } catch (const std::exception& e) {
+      std::cerr << "squall: error: " << e.what() << "\n";
+      return 1;
+    }
+    return 0;
+  }();
+  // All output out before main returns: what runs at exit (LeakSanitizer's report, from an atexit
+  // handler, before stdio's own flush) then follows it instead of landing in the middle of a line
+  // (seen: cli.tiers_show_fallback under ASan once the table outgrew one stdout buffer).
+  std::cout.flush();
+  std::fflush(stdout);
+  return code;
 }
