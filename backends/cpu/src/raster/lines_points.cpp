@@ -312,25 +312,7 @@ void TileRasterizer::rasterizeLineOrPoint(const SetupTriangle& prim, int32_t x0,
           if (l.covered) samples_.write(l.x, l.y, depthAt(q, l), nullptr);
         continue;
       }
-      auto write = [&](uint32_t i) {
-        const LaneState& l = q.lanes[i];
-        samples_.write(l.x, l.y, fsm->fragment(lanes_[i].at)->gl_FragDepth, lanes_[i].at);
-      };
-      if (fsm->usesDerivatives) {
-        squall::cpu::runLockstep(
-            4, [](void* c, uint32_t i) { runLane(*static_cast<PrimQuad*>(c), i); }, &q, false);
-        for (uint32_t i = 0; i < 4; ++i) {
-          if (q.lanes[i].covered && !q.discarded[i]) write(i);
-          fsm->destroy(lanes_[i].at);
-        }
-      } else {
-        for (uint32_t i = 0; i < 4; ++i) {
-          if (!q.lanes[i].covered) continue;
-          runLane(q, i);
-          if (!q.discarded[i]) write(i);
-          fsm->destroy(lanes_[i].at);
-        }
-      }
+      shadeQuad<PrimQuad, runLane>(q, *fsm);
     }
 }
 

@@ -21,6 +21,8 @@
 #include <memory>
 #include <vector>
 
+#include <squall/cpu/execution.h>
+
 #include "cpu_internal.h"
 #include "raster/pipeline.h"
 
@@ -190,6 +192,32 @@ class TileRasterizer {
   void rasterizeLineOrPoint(const SetupTriangle& prim, int32_t x0, int32_t y0, int32_t x1, int32_t y1);
 
  private:
+  // One 2x2 quad's fragment shading once its lanes are set (covered, or helpers): with
+  // derivatives the four lanes run in lockstep (helpers included: derivatives need the quad's
+  // four lanes at each derivative at once), else each covered lane alone; a covered lane not
+  // discarded writes its sample at the depth the shader leaves in gl_FragDepth (its interpolated
+  // depth unless it writes one). Run(q, i) runs lane i. Triangles' and lines' and points' quads.
+  template <class Q, void (*Run)(Q&, uint32_t)>
+  void shadeQuad(Q& q, const ShaderModule& fsm) {
+    auto write = [&](uint32_t i) {
+      samples_.write(q.lanes[i].x, q.lanes[i].y, fsm.fragment(lanes_[i].at)->gl_FragDepth, lanes_[i].at);
+    };
+    if (fsm.usesDerivatives) {
+      squall::cpu::runLockstep(4, [](void* c, uint32_t i) { Run(*static_cast<Q*>(c), i); }, &q, false);
+      for (uint32_t i = 0; i < 4; ++i) {
+        if (q.lanes[i].covered && !q.discarded[i]) write(i);
+        fsm.destroy(lanes_[i].at);
+      }
+    } else {
+      for (uint32_t i = 0; i < 4; ++i) {
+        if (!q.lanes[i].covered) continue;
+        Run(q, i);
+        if (!q.discarded[i]) write(i);
+        fsm.destroy(lanes_[i].at);
+      }
+    }
+  }
+
   const Draw& d_;
   const SampleOps& samples_;
   std::vector<InvocationStorage> lanes_;  // a quad's four fragment invocations

@@ -223,28 +223,7 @@ void TileRasterizer::rasterize(const SetupTriangle& tri, int32_t x0, int32_t y0,
           if (l.covered) samples_.write(l.x, l.y, t.planeZ(l), nullptr);
         continue;
       }
-      // The sample's depth is what the shader leaves in gl_FragDepth (its interpolated depth
-      // unless it writes one).
-      auto write = [&](uint32_t i) {
-        const Lane& l = q.lanes[i];
-        samples_.write(l.x, l.y, fsm->fragment(lanes_[i].at)->gl_FragDepth, lanes_[i].at);
-      };
-      if (fsm->usesDerivatives) {
-        // Derivatives need the quad's four lanes (helpers included) at each derivative at once.
-        squall::cpu::runLockstep(
-            4, [](void* c, uint32_t i) { runLane(*static_cast<Quad*>(c), i); }, &q, false);
-        for (uint32_t i = 0; i < 4; ++i) {
-          if (q.lanes[i].covered && !q.discarded[i]) write(i);
-          fsm->destroy(lanes_[i].at);
-        }
-      } else {
-        for (uint32_t i = 0; i < 4; ++i) {
-          if (!q.lanes[i].covered) continue;
-          runLane(q, i);
-          if (!q.discarded[i]) write(i);
-          fsm->destroy(lanes_[i].at);
-        }
-      }
+      shadeQuad<Quad, runLane>(q, *fsm);
     }
   }
 }
