@@ -6,6 +6,22 @@
 #include <glm/geometric.hpp>
 
 namespace squall::truth {
+namespace {
+
+// A Monte-Carlo irradiance estimate of cosine-weighted samples of radiance L: E = pi / N sum L,
+// its standard error pi sqrt(var(L) / N).
+struct CosineEstimate {
+  glm::dvec3 sum{0}, sumSq{0};
+  void add(glm::dvec3 L) { sum += L, sumSq += L * L; }
+  void result(uint32_t samples, glm::vec3& irradiance, glm::vec3& standardError) const {
+    constexpr double kPi = 3.14159265358979;
+    const double n = std::max<double>(samples, 1);
+    const glm::dvec3 mean = sum / n, var = glm::max(sumSq / n - mean * mean, glm::dvec3(0));
+    irradiance = glm::vec3(kPi * mean), standardError = glm::vec3(kPi * glm::sqrt(var / n));
+  }
+};
+
+}  // namespace
 
 glm::vec3 sunBounceRadiance(const SceneTracer& tracer, glm::vec3 position, glm::vec3 w, glm::vec3 sunDirection,
                             float farPlane) {
@@ -38,34 +54,28 @@ glm::vec3 sunTwoBounceRadiance(const SceneTracer& tracer, glm::vec3 position, gl
 
 BounceEstimate sunBounce(const SceneTracer& tracer, glm::vec3 position, const std::vector<glm::vec3>& directions,
                          glm::vec3 sunDirection, float farPlane, uint32_t samples, uint64_t seed, uint32_t bounces) {
-  constexpr float kPi = 3.14159265358979f;
-  BounceEstimate out;
+  BounceEstimate out(directions.size());
   const bool sunUp = sunDirection.y > 0;
   for (size_t d = 0; d < directions.size(); ++d) {
     Rng rng(seed, d);
-    glm::dvec3 sum(0), sumSq(0);
+    CosineEstimate e;
     for (uint32_t i = 0; i < samples && sunUp; ++i) {
       const glm::vec3 w = cosineHemisphere(directions[d], rng.uniform(), rng.uniform());
       const glm::vec3 L = bounces == 2 ? sunTwoBounceRadiance(tracer, position, w, sunDirection, farPlane, rng.uniform(), rng.uniform())
                                        : sunBounceRadiance(tracer, position, w, sunDirection, farPlane);
-      sum += glm::dvec3(L);
-      sumSq += glm::dvec3(L) * glm::dvec3(L);
+      e.add(glm::dvec3(L));
     }
-    const double n = std::max<double>(samples, 1);
-    const glm::dvec3 mean = sum / n, var = glm::max(sumSq / n - mean * mean, glm::dvec3(0));
-    out.irradiance.push_back(glm::vec3(double(kPi) * mean));
-    out.standardError.push_back(glm::vec3(double(kPi) * glm::sqrt(var / n)));
+    e.result(samples, out.irradiance[d], out.standardError[d]);
   }
   return out;
 }
 
 SkyLightEstimate skyLight(const SceneTracer& tracer, glm::vec3 position, const std::vector<glm::vec3>& directions,
                           float farPlane, uint32_t samples, uint64_t seed) {
-  constexpr double kPi = 3.14159265358979;
-  SkyLightEstimate out;
+  SkyLightEstimate out(directions.size());
   for (size_t d = 0; d < directions.size(); ++d) {
     Rng rng(seed, 0x5c1 + d);
-    glm::dvec3 sum[2] = {glm::dvec3(0), glm::dvec3(0)}, sumSq[2] = {glm::dvec3(0), glm::dvec3(0)};
+    CosineEstimate horizon, zenith;
     for (uint32_t i = 0; i < samples; ++i) {
       const glm::vec3 w = cosineHemisphere(directions[d], rng.uniform(), rng.uniform());
       const float u1 = rng.uniform(), u2 = rng.uniform();  // drawn for every ray: the streams stay aligned
@@ -85,16 +95,10 @@ SkyLightEstimate skyLight(const SceneTracer& tracer, glm::vec3 position, const s
         const glm::vec2 g = techniques::skyGradient(w.y);
         L[0] = glm::dvec3(g.x), L[1] = glm::dvec3(g.y);
       }
-      for (int k = 0; k < 2; ++k) sum[k] += L[k], sumSq[k] += L[k] * L[k];
+      horizon.add(L[0]), zenith.add(L[1]);
     }
-    const double n = std::max<double>(samples, 1);
-    glm::vec3 mean[2], se[2];
-    for (int k = 0; k < 2; ++k) {
-      const glm::dvec3 m = sum[k] / n, var = glm::max(sumSq[k] / n - m * m, glm::dvec3(0));
-      mean[k] = glm::vec3(kPi * m), se[k] = glm::vec3(kPi * glm::sqrt(var / n));
-    }
-    out.horizon.push_back(mean[0]), out.zenith.push_back(mean[1]);
-    out.horizonError.push_back(se[0]), out.zenithError.push_back(se[1]);
+    horizon.result(samples, out.horizon[d], out.horizonError[d]);
+    zenith.result(samples, out.zenith[d], out.zenithError[d]);
   }
   return out;
 }

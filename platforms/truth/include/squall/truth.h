@@ -83,6 +83,7 @@ glm::vec3 sunBounceRadiance(const SceneTracer& tracer, glm::vec3 position, glm::
 glm::vec3 sunTwoBounceRadiance(const SceneTracer& tracer, glm::vec3 position, glm::vec3 w, glm::vec3 sunDirection,
                                float farPlane, float u1, float u2);
 struct BounceEstimate {
+  explicit BounceEstimate(size_t directions = 0) : irradiance(directions), standardError(directions) {}
   std::vector<glm::vec3> irradiance, standardError;  // per direction, rgb
 };
 BounceEstimate sunBounce(const SceneTracer& tracer, glm::vec3 position, const std::vector<glm::vec3>& directions,
@@ -96,6 +97,8 @@ BounceEstimate sunBounce(const SceneTracer& tracer, glm::vec3 position, const st
 // normal that escapes to infinity sees the sky: one sample per ray, unbiased), which the bake
 // takes unoccluded instead. Cosine-weighted about each b, with standard errors.
 struct SkyLightEstimate {
+  explicit SkyLightEstimate(size_t directions = 0)
+      : horizon(directions), zenith(directions), horizonError(directions), zenithError(directions) {}
   std::vector<glm::vec3> horizon, zenith, horizonError, zenithError;  // per direction, rgb
 };
 SkyLightEstimate skyLight(const SceneTracer& tracer, glm::vec3 position, const std::vector<glm::vec3>& directions,
