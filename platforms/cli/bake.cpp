@@ -131,10 +131,12 @@ gi::ProbeFile bakeFile(const BakeArgs& a, const techniques::Scene& scene) {
   if (a.faceSize) settings.faceSize = a.faceSize;
 
   const auto t0 = std::chrono::steady_clock::now();
-  const gi::ProbeLayout layout = gi::placeProbes(scene, {});
+  const gi::ProbeLayout layout = gi::placeProbes(scene, gi::placementSettings(tier));
   const double placeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "bake: " << scene.name << " on " << device->info().backend << ": " << layout.bruteForce
-            << " cells brute force, " << layout.walkable << " walkable, " << layout.placed << " placed (" << layout.sectorsX
+            << " cells brute force, " << layout.walkable << " walkable, " << layout.placed << " placed";
+  if (layout.layers > 1) std::cout << " and " << layout.above << " in " << layout.layers - 1 << " layers above";
+  std::cout << " (" << layout.sectorsX
             << "x" << layout.sectorsZ << " sectors of 32 m; placement " << placeSeconds << " s); basis "
             << gi::toString(settings.basis) << ", " << gi::toString(settings.storage) << ", shard " << settings.shard << "/"
             << settings.shards << "\n";
@@ -151,9 +153,7 @@ gi::ProbeFile bakeFile(const BakeArgs& a, const techniques::Scene& scene) {
   }
   uint64_t baked = 0;
   for (size_t c = 0; c < file.layout.probeY.size(); ++c)
-    baked += file.sectorPresent[(c / file.layout.cellsX() / gi::kSectorProbes) * file.layout.sectorsX +
-                                (c % file.layout.cellsX()) / gi::kSectorProbes] &&
-             !std::isnan(layout.probeY[c]);
+    baked += file.sectorPresent[file.layout.sectorOf(c)] && !std::isnan(layout.probeY[c]);
   std::cout << "bake: shard " << settings.shard << "/" << settings.shards << ": " << baked << " probes in " << seconds
             << " s (" << (seconds > 0 ? baked / seconds : 0) << " probes/s); " << file.layout.inside
             << " inside geometry left out\n";

@@ -30,16 +30,9 @@ gi::ProbeLayout cameraSector(const techniques::Scene& scene) {
   const glm::vec3 c = scene.camera.position;
   const int sx = std::clamp(int((c.x - l.origin.x) / gi::kSectorSize), 0, int(l.sectorsX) - 1);
   const int sz = std::clamp(int((c.z - l.origin.z) / gi::kSectorSize), 0, int(l.sectorsZ) - 1);
-  for (size_t k = 0; k < l.probeY.size(); ++k) {
-    const uint32_t i = uint32_t(k % l.cellsX()) / gi::kSectorProbes, j = uint32_t(k / l.cellsX()) / gi::kSectorProbes;
-    if (int(i) != sx || int(j) != sz) l.probeY[k] = std::numeric_limits<float>::quiet_NaN();
-  }
+  for (size_t k = 0; k < l.probeY.size(); ++k)
+    if (l.sectorOf(k) != uint32_t(sz) * l.sectorsX + uint32_t(sx)) l.probeY[k] = std::numeric_limits<float>::quiet_NaN();
   return l;
-}
-
-glm::vec3 probePosition(const gi::ProbeLayout& l, size_t cell) {
-  return {l.origin.x + (float(cell % l.cellsX()) + 0.5f) * gi::kCellSize, l.probeY[cell],
-          l.origin.z + (float(cell / l.cellsX()) + 0.5f) * gi::kCellSize};
 }
 
 }  // namespace
@@ -60,7 +53,7 @@ ProbeSweepTruth probeTruth(const techniques::Scene& scene, gi::Basis basis, uint
   truth::parallelFor(cells.size(), [&](size_t i) {
     for (size_t h = 0; h < std::size(kHoursCompared); ++h) {
       const techniques::SunSky sun = techniques::sunSky(kHoursCompared[h] * gi::kHourStep, scene.latitudeDegrees, scene.dayOfYear);
-      const truth::BounceEstimate e = truth::sunBounce(tracer, probePosition(t.layout, cells[i]), directions,
+      const truth::BounceEstimate e = truth::sunBounce(tracer, t.layout.position(cells[i]), directions,
                                                        sun.sunDirection, 30, kSamples, cells[i] * 8 + h, bounces);
       for (size_t d = 0; d < directions.size(); ++d) {
         const size_t k = (i * std::size(kHoursCompared) + h) * directions.size() + d;
@@ -79,11 +72,11 @@ ProbeSweepTruth probeTruth(const techniques::Scene& scene, gi::Basis basis, uint
 
 double bakeAroundCamera(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
                         const std::filesystem::path& file) {
-  gi::ProbeLayout l = gi::placeProbes(scene, {});
+  gi::ProbeLayout l = gi::placeProbes(scene, gi::placementSettings(tier));
   const glm::vec3 c = scene.camera.position;
   const int sx = int(std::floor((c.x - l.origin.x) / gi::kSectorSize)), sz = int(std::floor((c.z - l.origin.z) / gi::kSectorSize));
   for (size_t k = 0; k < l.probeY.size(); ++k) {
-    const int i = int(k % l.cellsX()) / int(gi::kSectorProbes), j = int(k / l.cellsX()) / int(gi::kSectorProbes);
+    const int i = int(l.sectorOf(k) % l.sectorsX), j = int(l.sectorOf(k) / l.sectorsX);
     if (std::abs(i - sx) > 2 || std::abs(j - sz) > 2) l.probeY[k] = std::numeric_limits<float>::quiet_NaN();
   }
   const auto t0 = std::chrono::steady_clock::now();

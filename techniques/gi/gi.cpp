@@ -28,6 +28,7 @@ constexpr float kNoProbe = -1e30f;
 struct GiUniforms {
   glm::vec4 window, hours, params;
   glm::vec4 basis[6];
+  glm::vec4 layers;  // gi_uniforms.glsl
 };
 
 class Gi final : public Technique {
@@ -44,6 +45,9 @@ class Gi final : public Technique {
                                     : cube ? "gi/gi_denormalize_cube.frag"
                                            : "gi/gi_denormalize_fc3.frag");
     texelsPerColour_ = (file_.directions() + 3) / 4;
+    // Layers in height (gi.layers) stack in the window's textures: layer k's 80 rows after layer
+    // k - 1's (gi_apply.glsl keeps its filtering within a layer's rows).
+    const uint32_t rows = kWindowProbes * file_.layout.layers;
     // The de-normalized window (gi_denormalize.glsl): fc3's R, G, B and presence in 4 textures,
     // the cube's 18 values and presence in 5, SH L2's 27 coefficients and presence in 8.
     const uint32_t targets = sh ? 8 : cube ? 5 : 4;
@@ -52,7 +56,7 @@ class Gi final : public Technique {
       mrt.colorTargets.push_back({.format = rhi::Format::RGBA16F});
       window_.push_back({device, device.createTexture({.format = rhi::Format::RGBA16F,
                                                        .width = kWindowProbes,
-                                                       .height = kWindowProbes,
+                                                       .height = rows,
                                                        .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
                                                        .name = "gi.window"})});
     }
@@ -66,15 +70,16 @@ class Gi final : public Technique {
     data_ = {device, device.createTexture({.type = rhi::TextureType::Tex2DArray,
                                            .format = format,
                                            .width = kWindowProbes * 3 * texelsPerColour_,
-                                           .height = kWindowProbes,
+                                           .height = rows,
                                            .layers = file_.slots(),
                                            .name = "gi.probes"})};
     heights_ = {device, device.createTexture({.format = rhi::Format::R32F,
                                               .width = kWindowProbes,
-                                              .height = kWindowProbes,
+                                              .height = rows,
                                               .name = "gi.probe_heights"})};
     const auto dirs = basisDirections(file_.basis);
     for (size_t k = 0; k < dirs.size(); ++k) uniforms_.basis[k] = glm::vec4(dirs[k], 0);
+    uniforms_.layers = glm::vec4(float(file_.layout.layers), file_.layout.layerSpacing, float(kWindowProbes), 0);
   }
 
   void beginFrame() override {
@@ -155,14 +160,15 @@ class Gi final : public Technique {
   uint64_t bytes() const override {
     const uint64_t texel = file_.storage == Storage::Rgba8 ? 4 : 8;
     const uint64_t result = result_ ? uint64_t(ctx_.device.desc(result_).width) * ctx_.device.desc(result_).height * 8 : 0;
-    return uint64_t(kWindowProbes) * kWindowProbes * (file_.slots() * 3 * texelsPerColour_ * texel + 4 + window_.size() * 8) +
+    return uint64_t(kWindowProbes) * kWindowProbes * file_.layout.layers *
+               (file_.slots() * 3 * texelsPerColour_ * texel + 4 + window_.size() * 8) +
            result;
   }
   rhi::Texture keptProduct(std::string_view name) const override {
     return name == product::kIndirectDiffuse ? result_.get() : rhi::Texture{};
   }
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
-    return {{"probes", file_.layout.placed - file_.layout.inside}, {"resident_probes", resident_}};
+    return {{"probes", file_.layout.placed + file_.layout.above - file_.layout.inside}, {"resident_probes", resident_}};
   }
 
  private:
@@ -172,15 +178,15 @@ class Gi final : public Technique {
     const ProbeLayout& l = file_.layout;
     const uint32_t T = texelsPerColour_, dirs = file_.directions(), width = kWindowProbes * 3 * T;
     const bool bytes8 = file_.storage == Storage::Rgba8;
-    const uint32_t slots = file_.slots();
-    std::vector<uint8_t> data(size_t(width) * kWindowProbes * slots * (bytes8 ? 4 : 8), 0);
-    std::vector<float> heights(size_t(kWindowProbes) * kWindowProbes, kNoProbe);
+    const uint32_t slots = file_.slots(), rows = kWindowProbes * l.layers;
+    std::vector<uint8_t> data(size_t(width) * rows * slots * (bytes8 ? 4 : 8), 0);
+    std::vector<float> heights(size_t(kWindowProbes) * rows, kNoProbe);
     resident_ = 0;
-    for (uint32_t j = 0; j < kWindowProbes; ++j)
+    for (uint32_t j = 0; j < rows; ++j)  // row j: layer j / 80, its row j % 80
       for (uint32_t i = 0; i < kWindowProbes; ++i) {
-        const int gx = cornerX * int(kSectorProbes) + int(i), gz = cornerZ * int(kSectorProbes) + int(j);
+        const int gx = cornerX * int(kSectorProbes) + int(i), gz = cornerZ * int(kSectorProbes) + int(j % kWindowProbes);
         if (gx < 0 || gz < 0 || gx >= int(l.cellsX()) || gz >= int(l.cellsZ())) continue;
-        const uint32_t cell = uint32_t(gz) * l.cellsX() + uint32_t(gx);
+        const size_t cell = (j / kWindowProbes) * l.cells() + size_t(gz) * l.cellsX() + uint32_t(gx);
         const float y = l.probeY[cell];
         if (std::isnan(y)) continue;
         heights[size_t(j) * kWindowProbes + i] = y;
@@ -189,7 +195,7 @@ class Gi final : public Technique {
           for (uint32_t c = 0; c < 3; ++c)  // B, G, R
             for (uint32_t d = 0; d < dirs; ++d) {
               const float v = file_.irradiance[file_.index(cell, h, d) + (2 - c)];
-              const size_t texel = (size_t(h) * kWindowProbes + j) * width + (i * 3 + c) * T + d / 4;
+              const size_t texel = (size_t(h) * rows + j) * width + (i * 3 + c) * T + d / 4;
               if (bytes8) {
                 data[texel * 4 + d % 4] = uint8_t(std::lround(v * 255.0f));
               } else {
@@ -231,6 +237,13 @@ BakeSettings bakeSettings(const ResolvedTier& tier) {
   return settings;
 }
 
+PlacementSettings placementSettings(const ResolvedTier& tier) {
+  PlacementSettings settings;
+  settings.layers = uint32_t(tier.getInt("gi", "layers"));
+  settings.layerSpacing = float(tier.getFloat("gi", "fade_height"));
+  return settings;
+}
+
 namespace {
 
 void declareKeys(TierSchema& s) {
@@ -252,6 +265,10 @@ void declareKeys(TierSchema& s) {
   s.addInt("gi", "bounces", 1, 2,
            "bounces of the sun's light in the probes (squall bake): 1 as shipped, 2 adds what the probe sees lit by its "
            "own first bounce");
+  s.addInt("gi", "layers", 1, int64_t(kMaxLayers),
+           "probe layers in height (squall bake): 1 as shipped (2.5D, faded out over gi.fade_height above it); more "
+           "stack layers gi.fade_height apart where buildings rise beside open air (multi-storey space), blended by "
+           "height, so that upper storeys get the bounce of what they see");
 }
 
 // The bake's trade-offs against the Embree reference of the sun's bounce (SweepCompare::
@@ -313,6 +330,30 @@ std::vector<Sweep> sweeps() {
            .product = std::string(product::kIndirectDiffuse),
            .reference = "ray-traced sun bounce",
            .relativeError = true,
+           .bakeProbes = true},
+          // Layers in height (next-gen), where the per-pixel error of one layer is largest: walls
+          // above the fade get no bounce from it.
+          {.name = "gi.layers",
+           .description = "per pixel, the indirect diffuse of the view against the bounce traced at each pixel: one "
+                          "layer of probes (as shipped) against layers 6 m apart where buildings rise, at SH L2, half "
+                          "floats, full resolution (probes baked by the report)",
+           .baseTier = "current-gen",
+           .points = {{.label = "1 layer (as shipped)",
+                       .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full"}},
+                      {.label = "3 layers (next-gen)",
+                       .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full", "gi.layers=3"}}},
+           .truth = {.label = "4 layers (the costliest, as truth row)",
+                     .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full", "gi.layers=4"}},
+           .truthNote = "Embree (platforms/truth, bounceReference): the sun's single bounce traced at each pixel's own "
+                        "surface about its normal, the whole scene unclipped, 256 cosine-weighted rays per pixel, "
+                        "de-normalized by the frame's sun; the truth row is the costliest configuration, measured "
+                        "against it like the points",
+           .compare = SweepCompare::Reference,
+           .passes = {"gi_denormalize", "gi"},
+           .backends = {"vulkan", "opengl"},
+           .product = std::string(product::kIndirectDiffuse),
+           .reference = "ray-traced sun bounce",
+           .relativeError = true,
            .bakeProbes = true}};
 }
 
@@ -331,11 +372,13 @@ std::unique_ptr<Technique> create(FrameContext& ctx, const Scene& scene, std::ve
                                     " (merge the shards first: squall bake --merge)");
   const char* fileSky = file.sky ? "probes" : "analytic";
   if (t.getEnum("gi", "basis") != toString(file.basis) || t.getEnum("gi", "storage") != toString(file.storage) ||
-      t.getEnum("gi", "sky") != fileSky || t.getInt("gi", "bounces") != int64_t(file.bounces))
+      t.getEnum("gi", "sky") != fileSky || t.getInt("gi", "bounces") != int64_t(file.bounces) ||
+      t.getInt("gi", "layers") != int64_t(file.layout.layers))
     throw Error(name + ": baked with basis " + toString(file.basis) + ", storage " + toString(file.storage) + ", sky " +
-                fileSky + " and " + std::to_string(file.bounces) + " bounces; the tier asks for " + t.getEnum("gi", "basis") +
-                ", " + t.getEnum("gi", "storage") + ", " + t.getEnum("gi", "sky") + " and " +
-                std::to_string(t.getInt("gi", "bounces")) + " (bake it with this tier)");
+                fileSky + ", " + std::to_string(file.bounces) + " bounces and " + std::to_string(file.layout.layers) +
+                " layers; the tier asks for " + t.getEnum("gi", "basis") + ", " + t.getEnum("gi", "storage") + ", " +
+                t.getEnum("gi", "sky") + ", " + std::to_string(t.getInt("gi", "bounces")) + " and " +
+                std::to_string(t.getInt("gi", "layers")) + " (bake it with this tier)");
   if (file.basis == Basis::ShL2 && ctx.device.caps().limits.maxColorTargets < 8)
     throw Error(name + ": SH L2 probes need 8 colour targets; the device has " +
                 std::to_string(ctx.device.caps().limits.maxColorTargets) + " (bake with gi.basis = ambient_cube)");

@@ -1,5 +1,5 @@
 // The GI bake on the rhi (any backend), after the talk's tool side (slides 15-20): per sector
-// of 16 x 16 probes, one submission that
+// of 16 x 16 probes (and per layer, with more than one), one submission that
 //   1. renders the G-buffer of every probe's cube map (six 90-degree faces, far plane
 //      settings.farPlane) into one atlas, once for all eight hours (the talk: "re-use G-buffer
 //      between different day times");
@@ -173,12 +173,14 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
   out.bounces = settings.bounces;
   out.shard = settings.shard, out.shards = settings.shards;
   out.layout = layout;
-  const uint32_t sectors = layout.sectorsX * layout.sectorsZ, cx = layout.cellsX();
-  const size_t cells = size_t(cx) * layout.cellsZ();
+  const uint32_t sectors = layout.sectorsX * layout.sectorsZ, layers = layout.layers;
   const uint32_t dirs = out.directions(), slots = out.slots();
+  if (layout.probeY.size() != layout.probes())
+    throw Error("bake: the layout holds " + std::to_string(layout.probeY.size()) + " probe heights for " +
+                std::to_string(layout.probes()) + " slots (" + std::to_string(layers) + " layers)");
   out.sectorPresent.assign(sectors, 0);
-  out.backFaces.assign(cells, 0.0f);
-  out.irradiance.assign(cells * slots * dirs * 3, 0.0f);
+  out.backFaces.assign(layout.probes(), 0.0f);
+  out.irradiance.assign(layout.probes() * slots * dirs * 3, 0.0f);
 
   // This shard's sectors, and how many probes they hold.
   std::vector<uint32_t> mine;
@@ -187,9 +189,8 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
     if (s % settings.shards != settings.shard) continue;
     mine.push_back(s);
     out.sectorPresent[s] = 1;
-    const uint32_t sx = s % layout.sectorsX, sz = s / layout.sectorsX;
-    for (uint32_t k = 0; k < kSlots; ++k)
-      total += !std::isnan(layout.probeY[(sz * kSectorProbes + k / kSectorProbes) * cx + sx * kSectorProbes + k % kSectorProbes]);
+    for (uint32_t layer = 0; layer < layers; ++layer)
+      for (uint32_t k = 0; k < kSlots; ++k) total += !std::isnan(layout.probeY[layout.probeAt(s, layer, k)]);
   }
   if (total == 0) {
     if (settings.progress) settings.progress(0, 0);
@@ -242,15 +243,16 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
                                                                        .compare = true,
                                                                        .compareOp = rhi::CompareOp::LessEqual,
                                                                        .name = "gi bake shadow compare"})};
-  const uint64_t perSector = uint64_t(kSlots) * slots * kValues;
+  // One batch of 16 x 16 probe slots per sector and layer, its results at batch x perBatch.
+  const uint64_t perBatch = uint64_t(kSlots) * slots * kValues, batches = mine.size() * layers;
   const rhi::Owned<rhi::Buffer> results{
-      device, device.createBuffer({.size = perSector * mine.size() * sizeof(float),
+      device, device.createBuffer({.size = perBatch * batches * sizeof(float),
                                    .usage = rhi::kBufferStorage,
                                    .name = "gi bake results"})};
   std::vector<rhi::Owned<rhi::Buffer>> probeBuffers;  // one per sector: alive until the bake ends
   {
     rhi::CommandList clear = device.commands("gi bake clear");
-    clear.fillBuffer(results, 0, perSector * mine.size() * sizeof(float), 0);
+    clear.fillBuffer(results, 0, perBatch * batches * sizeof(float), 0);
     device.submit(std::move(clear));
   }
 
@@ -298,17 +300,15 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
   std::vector<rhi::SubmitId> submitted;
   rhi::SubmitId previous{};
   uint64_t previousProbes = 0;
-  for (size_t m = 0; m < mine.size(); ++m) {
-    const uint32_t s = mine[m], sx = s % layout.sectorsX, sz = s / layout.sectorsX;
+  for (uint64_t m = 0; m < batches; ++m) {
+    const uint32_t s = mine[m / layers], layer = uint32_t(m % layers);
     std::array<glm::vec4, kSlots> probes{};
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     uint64_t count = 0;
     for (uint32_t k = 0; k < kSlots; ++k) {
-      const uint32_t cell = (sz * kSectorProbes + k / kSectorProbes) * cx + sx * kSectorProbes + k % kSectorProbes;
-      const float y = layout.probeY[cell];
-      if (std::isnan(y)) continue;
-      const glm::vec3 p(layout.origin.x + ((cell % cx) + 0.5f) * kCellSize, y,
-                        layout.origin.z + ((cell / cx) + 0.5f) * kCellSize);
+      const size_t probe = layout.probeAt(s, layer, k);
+      if (std::isnan(layout.probeY[probe])) continue;
+      const glm::vec3 p = layout.position(probe);
       probes[k] = glm::vec4(p, 1);
       lo = glm::min(lo, p), hi = glm::max(hi, p);
       ++count;
@@ -317,7 +317,8 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
     probeBuffers.push_back({device, device.createBuffer({.size = sizeof probes, .usage = rhi::kBufferStorage,
                                                          .name = "gi bake probes"},
                                                         rhi::bytesOf(probes))});
-    rhi::CommandList cmd = device.commands("gi bake sector " + std::to_string(s), {.timestamps = stats});
+    rhi::CommandList cmd = device.commands("gi bake sector " + std::to_string(s) + " layer " + std::to_string(layer),
+                                           {.timestamps = stats});
     // 1. The cube maps' G-buffer.
     cmd.beginRenderPass({.name = "gi_bake_gbuffer",
                          .colors = {{.texture = albedo}, {.texture = normal}},
@@ -405,15 +406,15 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
         }
       }
       cmd.endRenderPass();
-      convolvePass("gi_bake_convolve", glm::uvec4(h, uint32_t(m * perSector), counted ? 0 : 1, slots));
-      if (up && settings.bounces == 2) convolvePass("gi_bake_bounce", glm::uvec4(h, uint32_t(m * perSector), 2, slots));
+      convolvePass("gi_bake_convolve", glm::uvec4(h, uint32_t(m * perBatch), counted ? 0 : 1, slots));
+      if (up && settings.bounces == 2) convolvePass("gi_bake_bounce", glm::uvec4(h, uint32_t(m * perBatch), 2, slots));
       counted = true;
     }
     // 3. The sky's two slots (the last hour's uniforms and shadow map stay bound, unread): the sky
     // each probe sees, then its bounce off what the probe sees (lit by the probe's own sky).
     for (uint32_t pass = 0; pass < 2; ++pass)
       for (uint32_t k = kHours; k < slots; ++k)
-        convolvePass("gi_bake_sky", glm::uvec4(k, uint32_t(m * perSector), pass ? 2 : 0, slots));
+        convolvePass("gi_bake_sky", glm::uvec4(k, uint32_t(m * perBatch), pass ? 2 : 0, slots));
     const rhi::SubmitId id = device.submit(std::move(cmd));
     if (stats) submitted.push_back(id);
     while (stats && submitted.size() > 2) {  // the device keeps the timings of recent submissions only
@@ -440,12 +441,11 @@ ProbeFile bakeProbes(rhi::Device& device, const Scene& scene, const ProbeLayout&
 
   std::vector<float> values(bytes.size() / sizeof(float));
   std::memcpy(values.data(), bytes.data(), values.size() * sizeof(float));
-  for (size_t m = 0; m < mine.size(); ++m) {
-    const uint32_t s = mine[m], sx = s % layout.sectorsX, sz = s / layout.sectorsX;
+  for (uint64_t m = 0; m < batches; ++m) {
     for (uint32_t k = 0; k < kSlots; ++k) {
-      const uint32_t cell = (sz * kSectorProbes + k / kSectorProbes) * cx + sx * kSectorProbes + k % kSectorProbes;
+      const size_t cell = layout.probeAt(mine[m / layers], uint32_t(m % layers), k);
       if (std::isnan(layout.probeY[cell])) continue;
-      const float* r = &values[m * perSector + size_t(k) * slots * kValues];
+      const float* r = &values[m * perBatch + size_t(k) * slots * kValues];
       const float back = r[kValues - 1] / (4 * 3.14159265358979f);  // of the whole sphere's solid angle
       out.backFaces[cell] = back;
       if (back > 0.5f) {  // inside geometry: left out

@@ -106,7 +106,13 @@ struct Surface {
 }  // namespace
 
 ProbeLayout placeProbes(const Scene& scene, const PlacementSettings& s) {
+  if (s.layers < 1 || s.layers > kMaxLayers)
+    throw Error("probe placement: " + std::to_string(s.layers) + " layers (gi.layers is 1 to " + std::to_string(kMaxLayers) + ")");
+  if (s.layers > 1 && !(s.layerSpacing >= 1 && s.layerSpacing <= 100))
+    throw Error("probe placement: layer spacing " + std::to_string(s.layerSpacing) + " m is outside [1, 100]");
   ProbeLayout layout;
+  layout.layers = s.layers;
+  layout.layerSpacing = s.layers > 1 ? s.layerSpacing : 0.0f;
   if (scene.instances.empty()) return layout;
   const glm::vec3 lo = scene.boundsMin, hi = scene.boundsMax;
   const uint32_t sectorsX = std::max<uint32_t>(1, uint32_t(std::ceil((hi.x - lo.x) / kSectorSize)));
@@ -115,7 +121,7 @@ ProbeLayout placeProbes(const Scene& scene, const PlacementSettings& s) {
   layout.sectorsX = sectorsX, layout.sectorsZ = sectorsZ;
   const uint32_t cx = layout.cellsX(), cz = layout.cellsZ();
   layout.bruteForce = uint64_t(std::ceil((hi.x - lo.x) / kCellSize)) * uint64_t(std::ceil((hi.z - lo.z) / kCellSize));
-  layout.probeY.assign(size_t(cx) * cz, std::numeric_limits<float>::quiet_NaN());
+  layout.probeY.assign(layout.probes(), std::numeric_limits<float>::quiet_NaN());
 
   // Every surface a vertical line through each cell centre meets: each world triangle tested
   // against the centres inside its xz bounds (barycentric coordinates in the xz plane).
@@ -203,6 +209,30 @@ ProbeLayout placeProbes(const Scene& scene, const PlacementSettings& s) {
       queue.push_back(nk);
     }
   }
+  if (s.layers == 1) return layout;
+  // Layers above (placeProbes in gi.h): the highest surface of each cell, its maximum over the
+  // cells within layerSpacing (7 x 7 at 2 m for 6 m), then per layer-0 probe the free line up.
+  const int reach = std::max(1, int(std::round(s.layerSpacing / kCellSize)));  // cells within layerSpacing
+  std::vector<float> top(cells.size(), -std::numeric_limits<float>::infinity());
+  for (size_t k = 0; k < cells.size(); ++k)
+    if (!cells[k].empty()) top[k] = cells[k].back().y;  // sorted above
+  for (size_t k = 0; k < cells.size(); ++k) {
+    if (std::isnan(layout.probeY[k])) continue;
+    const int i = int(k % cx), j = int(k / cx);
+    float around = -std::numeric_limits<float>::infinity();
+    for (int nj = std::max(0, j - reach); nj <= std::min(int(cz) - 1, j + reach); ++nj)
+      for (int ni = std::max(0, i - reach); ni <= std::min(int(cx) - 1, i + reach); ++ni)
+        around = std::max(around, top[size_t(nj) * cx + ni]);
+    const float y0 = layout.probeY[k], g = ground[k];
+    for (uint32_t layer = 1; layer < s.layers; ++layer) {
+      const float y = y0 + float(layer) * s.layerSpacing;
+      const bool blocked = std::any_of(cells[k].begin(), cells[k].end(),
+                                       [&](const Surface& q) { return q.y > g + 0.01f && q.y <= y + 0.5f; });
+      if (blocked || !(around > y0 + (float(layer) - 0.5f) * s.layerSpacing)) break;
+      layout.probeY[layer * layout.cells() + k] = y;
+      ++layout.above;
+    }
+  }
   return layout;
 }
 
@@ -211,9 +241,9 @@ ProbeLayout placeProbes(const Scene& scene, const PlacementSettings& s) {
 //
 // Little-endian. Header: "SQGI" (4 bytes), version u32, scene hash u64, latitude f32, day i32,
 // basis u32, storage u32, flags u32 (bit 0: the sky slots; bit 1: two bounces), shard u32, shards u32, origin x f32, origin z f32, sectorsX u32,
-// sectorsZ u32, bruteForce u64, walkable u64, placed u64, inside u64. Then per sector present in this file
-// (a byte per sector first: 1 present, 0 not), its 16 x 16 probes row by row: probe y f32 (NaN:
-// none), back-face fraction f32, then 8 hours (and the 2 sky slots) x (3 x ceil(directions / 4)) texels: for each of
+// sectorsZ u32, layers u32, layer spacing f32, bruteForce u64, walkable u64, placed u64, above u64, inside u64. Then per
+// sector present in this file (a byte per sector first: 1 present, 0 not), layer by layer, its 16 x 16 probes row by row:
+// probe y f32 (NaN: none), back-face fraction f32, then 8 hours (and the 2 sky slots) x (3 x ceil(directions / 4)) texels: for each of
 // B, G, R, the directions' values 4 per texel (BBBB GGGG RRRR for fc3), as u8 (rgba8: value x
 // 255) or as IEEE half (rgba16f). Last, FNV-1a of everything before it (u64).
 
@@ -296,7 +326,7 @@ float quantize(Storage storage, float v) {
 
 std::vector<uint8_t> encodeProbeFile(const ProbeFile& f) {
   const ProbeLayout& l = f.layout;
-  const uint32_t dirs = f.directions(), cx = l.cellsX();
+  const uint32_t dirs = f.directions();
   Writer w;
   for (char c : kMagic) w.put(c);
   w.put(ProbeFile::kVersion);
@@ -312,17 +342,19 @@ std::vector<uint8_t> encodeProbeFile(const ProbeFile& f) {
   w.put(l.origin.z);
   w.put(l.sectorsX);
   w.put(l.sectorsZ);
+  w.put(l.layers);
+  w.put(l.layerSpacing);
   w.put(l.bruteForce);
   w.put(l.walkable);
   w.put(l.placed);
+  w.put(l.above);
   w.put(l.inside);
   for (uint8_t p : f.sectorPresent) w.put(p);
   for (uint32_t s = 0; s < l.sectorsX * l.sectorsZ; ++s) {
     if (!f.sectorPresent[s]) continue;
-    const uint32_t sx = s % l.sectorsX, sz = s / l.sectorsX;
-    for (uint32_t pz = 0; pz < kSectorProbes; ++pz)
-      for (uint32_t px = 0; px < kSectorProbes; ++px) {
-        const uint32_t cell = (sz * kSectorProbes + pz) * cx + sx * kSectorProbes + px;
+    for (uint32_t layer = 0; layer < l.layers; ++layer)
+      for (uint32_t k = 0; k < kSectorProbes * kSectorProbes; ++k) {
+        const size_t cell = l.probeAt(s, layer, k);
         w.put(l.probeY[cell]);
         w.put(f.backFaces[cell]);
         for (uint32_t h = 0; h < f.slots(); ++h)
@@ -400,26 +432,30 @@ ProbeFile decodeProbeFile(const std::vector<uint8_t>& bytes, const std::filesyst
   l.sectorsZ = r.get<uint32_t>("the sector count");
   if (!std::isfinite(l.origin.x) || !std::isfinite(l.origin.z) || l.sectorsX > 4096 || l.sectorsZ > 4096)
     throw Error(name + ": grid origin or size out of range");
+  l.layers = r.get<uint32_t>("the layer count");
+  l.layerSpacing = r.get<float>("the layer spacing");
+  if (l.layers < 1 || l.layers > kMaxLayers || (l.layers > 1 && !(l.layerSpacing >= 1 && l.layerSpacing <= 100)))
+    throw Error(name + ": " + std::to_string(l.layers) + " layers " + std::to_string(l.layerSpacing) +
+                " m apart (1 to " + std::to_string(kMaxLayers) + " layers, 1 to 100 m)");
   l.bruteForce = r.get<uint64_t>("the counts");
   l.walkable = r.get<uint64_t>("the counts");
   l.placed = r.get<uint64_t>("the counts");
+  l.above = r.get<uint64_t>("the counts");
   l.inside = r.get<uint64_t>("the counts");
-  const uint32_t sectors = l.sectorsX * l.sectorsZ, cx = l.cellsX(), dirs = f.directions();
-  const size_t cells = size_t(cx) * l.cellsZ();
+  const uint32_t sectors = l.sectorsX * l.sectorsZ, dirs = f.directions();
   f.sectorPresent.resize(sectors);
   for (auto& p : f.sectorPresent) {
     p = r.get<uint8_t>("the sector table");
     if (p > 1) throw Error(name + ": corrupt sector table");
   }
-  l.probeY.assign(cells, std::numeric_limits<float>::quiet_NaN());
-  f.backFaces.assign(cells, 0.0f);
-  f.irradiance.assign(cells * f.slots() * dirs * 3, 0.0f);
+  l.probeY.assign(l.probes(), std::numeric_limits<float>::quiet_NaN());
+  f.backFaces.assign(l.probes(), 0.0f);
+  f.irradiance.assign(l.probes() * f.slots() * dirs * 3, 0.0f);
   for (uint32_t s = 0; s < sectors; ++s) {
     if (!f.sectorPresent[s]) continue;
-    const uint32_t sx = s % l.sectorsX, sz = s / l.sectorsX;
-    for (uint32_t pz = 0; pz < kSectorProbes; ++pz)
-      for (uint32_t px = 0; px < kSectorProbes; ++px) {
-        const uint32_t cell = (sz * kSectorProbes + pz) * cx + sx * kSectorProbes + px;
+    for (uint32_t layer = 0; layer < l.layers; ++layer)
+      for (uint32_t k = 0; k < kSectorProbes * kSectorProbes; ++k) {
+        const size_t cell = l.probeAt(s, layer, k);
         const float y = r.get<float>("a probe's height");
         if (std::isinf(y)) throw Error(name + ": probe " + std::to_string(cell) + " has an infinite height");
         l.probeY[cell] = y;
@@ -460,9 +496,12 @@ ProbeFile mergeProbeFiles(const std::vector<ProbeFile>& shards, const std::vecto
     const std::string name = paths[i].string();
     if (b.sceneHash != a.sceneHash || b.latitude != a.latitude || b.dayOfYear != a.dayOfYear)
       throw Error(name + ": a shard of another scene than " + paths[0].string());
-    if (b.basis != a.basis || b.storage != a.storage || b.sky != a.sky || b.bounces != a.bounces || b.shards != a.shards || b.layout.sectorsX != a.layout.sectorsX ||
-        b.layout.sectorsZ != a.layout.sectorsZ || b.layout.origin != a.layout.origin || b.layout.placed != a.layout.placed)
-      throw Error(name + ": baked with other settings than " + paths[0].string() + " (basis, storage, sky, bounces, grid or shard count)");
+    if (b.basis != a.basis || b.storage != a.storage || b.sky != a.sky || b.bounces != a.bounces || b.shards != a.shards ||
+        b.layout.sectorsX != a.layout.sectorsX || b.layout.sectorsZ != a.layout.sectorsZ || b.layout.origin != a.layout.origin ||
+        b.layout.placed != a.layout.placed || b.layout.layers != a.layout.layers ||
+        b.layout.layerSpacing != a.layout.layerSpacing || b.layout.above != a.layout.above)
+      throw Error(name + ": baked with other settings than " + paths[0].string() +
+                  " (basis, storage, sky, bounces, grid, layers or shard count)");
     if (!seen.insert(b.shard).second)
       throw Error(name + ": shard " + std::to_string(b.shard) + " of " + std::to_string(b.shards) + " given twice");
   }
@@ -473,16 +512,14 @@ ProbeFile mergeProbeFiles(const std::vector<ProbeFile>& shards, const std::vecto
   m.shard = 0, m.shards = 1;
   m.layout.inside = 0;
   for (const ProbeFile& b : shards) m.layout.inside += b.layout.inside;
-  const uint32_t cx = m.layout.cellsX(), dirs = m.directions();
-  const size_t perCell = size_t(m.slots()) * dirs * 3;
+  const size_t perCell = size_t(m.slots()) * m.directions() * 3;
   for (const ProbeFile& b : shards)
     for (uint32_t s = 0; s < b.sectorPresent.size(); ++s) {
       if (!b.sectorPresent[s]) continue;
       m.sectorPresent[s] = 1;
-      const uint32_t sx = s % m.layout.sectorsX, sz = s / m.layout.sectorsX;
-      for (uint32_t pz = 0; pz < kSectorProbes; ++pz)
-        for (uint32_t px = 0; px < kSectorProbes; ++px) {
-          const uint32_t cell = (sz * kSectorProbes + pz) * cx + sx * kSectorProbes + px;
+      for (uint32_t layer = 0; layer < m.layout.layers; ++layer)
+        for (uint32_t k = 0; k < kSectorProbes * kSectorProbes; ++k) {
+          const size_t cell = m.layout.probeAt(s, layer, k);
           m.layout.probeY[cell] = b.layout.probeY[cell];
           m.backFaces[cell] = b.backFaces[cell];
           std::copy_n(b.irradiance.begin() + cell * perCell, perCell, m.irradiance.begin() + cell * perCell);

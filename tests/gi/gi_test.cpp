@@ -231,6 +231,55 @@ TEST(GiHost, PlacementFollowsSlopeHeadroomWaterAndReach) {
   EXPECT_FLOAT_EQ(at(63, 63), 1.5f);
 }
 
+// gi.layers = 3 (6 m apart) over a 64 x 64 m field: building A, [20, 28]^2 and 14 m tall;
+// building B, [40, 48] x [8, 16] and 8 m tall; an arcade roof at 4 m over [16, 20] x [20, 28],
+// against A's west wall. A cell's layer k (at 1.5 + 6k) is placed where its line is open up to
+// 0.5 m above it and a surface within 6 m (3 cells) rises above 1.5 + 6 (k - 1/2): beside A
+// layers 1 and 2 (A's roof 14 > 10.5), beside B layer 1 alone (8 > 4.5, not > 10.5), under the
+// arcade none (its roof blocks the line), in the open none.
+TEST(GiHost, LayersStandWhereBuildingsRiseAndTheLineIsOpen) {
+  std::vector<Mesh> meshes = {floorMesh(0, 64, 0, 64, 0, 0)};
+  for (Mesh& m : box({20, 0, 20}, {28, 14, 28}, 0)) meshes.push_back(std::move(m));
+  for (Mesh& m : box({40, 0, 8}, {48, 8, 16}, 0)) meshes.push_back(std::move(m));
+  meshes.push_back(floorMesh(16, 20, 20, 28, 4.0f, 0));
+  meshes.push_back(quad({16, 3.99f, 20}, {20, 3.99f, 20}, {20, 3.99f, 28}, {16, 3.99f, 28}, 0));
+  Scene s = sceneOf(meshes, {grey(0.5f)});
+  s.camera.position = {34, 1.7f, 40};
+  const ProbeLayout one = placeProbes(s, {});
+  const ProbeLayout l = placeProbes(s, {.layers = 3, .layerSpacing = 6});
+  ASSERT_EQ(l.layers, 3u);
+  ASSERT_EQ(l.probeY.size(), 3 * l.cells());
+  EXPECT_EQ(l.placed, one.placed) << "layer 0 is the one layer's placement";
+  for (size_t c = 0; c < l.cells(); ++c) ASSERT_EQ(std::isnan(l.probeY[c]), std::isnan(one.probeY[c])) << c;
+  const auto at = [&](float x, float z, uint32_t layer) {
+    return l.probeY[layer * l.cells() + size_t((z - l.origin.z) / kCellSize) * l.cellsX() + size_t((x - l.origin.x) / kCellSize)];
+  };
+  const auto layersAt = [&](float x, float z) {
+    uint32_t n = 0;
+    while (n < 3 && !std::isnan(at(x, z, n))) ++n;
+    return n;
+  };
+  EXPECT_EQ(layersAt(29, 25), 3u) << "beside A";
+  EXPECT_FLOAT_EQ(at(29, 25, 1), 7.5f);
+  EXPECT_FLOAT_EQ(at(29, 25, 2), 13.5f);
+  EXPECT_EQ(layersAt(33, 25), 3u) << "3 cells east of A";
+  EXPECT_EQ(layersAt(35, 25), 1u) << "4 cells east of A: beyond 6 m";
+  EXPECT_EQ(layersAt(49, 13), 2u) << "beside B (8 m): layer 1 alone";
+  EXPECT_FLOAT_EQ(at(49, 13, 1), 7.5f);
+  EXPECT_EQ(layersAt(19, 25), 1u) << "under the arcade";
+  EXPECT_EQ(layersAt(15, 25), 3u) << "west of the arcade, 3 cells from A";
+  EXPECT_EQ(layersAt(5, 55), 1u) << "in the open";
+  // Inside A (walkable ground with A's roof 14 m up: placement sees no walls, the bake finds the
+  // probes inside geometry and leaves them out): layers 0 and 1, layer 2 at 13.5 m within 0.5 m
+  // of the roof.
+  EXPECT_EQ(layersAt(25, 25), 2u) << "inside A";
+  uint64_t above = 0;
+  for (size_t c = l.cells(); c < l.probeY.size(); ++c) above += !std::isnan(l.probeY[c]);
+  EXPECT_EQ(l.above, above);
+  EXPECT_THROW(placeProbes(s, {.layers = 0}), Error);
+  EXPECT_THROW(placeProbes(s, {.layers = kMaxLayers + 1}), Error);
+}
+
 TEST(GiHost, NoWalkableSurfaceNoProbes) {
   // Only a wall and a steep roof.
   const Scene s = sceneOf({quad({0, 0, 0}, {10, 0, 0}, {10, 5, 0}, {0, 5, 0}, 0),
@@ -241,7 +290,8 @@ TEST(GiHost, NoWalkableSurfaceNoProbes) {
   EXPECT_EQ(l.placed, 0u);
 }
 
-ProbeFile sampleFile(Basis basis, Storage storage, bool sky = false) {
+// With layers = 2, a second layer over two of the cells, 6 m above their layer-0 probes.
+ProbeFile sampleFile(Basis basis, Storage storage, bool sky = false, uint32_t layers = 1) {
   ProbeFile f;
   f.sceneHash = 0x1234;
   f.latitude = 25, f.dayOfYear = 172;
@@ -252,6 +302,12 @@ ProbeFile sampleFile(Basis basis, Storage storage, bool sky = false) {
   // layoutWith laid the cells out for one sector: re-place them on the wider grid.
   std::fill(f.layout.probeY.begin(), f.layout.probeY.end(), kNaN);
   for (uint32_t c : {2u * 32 + 1, 5u * 32 + 5, 15u * 32 + 15, 3u * 32 + 20}) f.layout.probeY[c] = 1.5f + c * 0.01f;
+  if (layers > 1) {
+    f.layout.layers = layers, f.layout.layerSpacing = 6;
+    f.layout.probeY.resize(f.layout.probes(), kNaN);
+    for (uint32_t c : {5u * 32 + 5, 3u * 32 + 20}) f.layout.probeY[f.layout.cells() + c] = f.layout.probeY[c] + 6;
+    f.layout.above = 2;
+  }
   f.sectorPresent = {1, 1};
   f.backFaces.assign(f.layout.probeY.size(), 0.0f);
   f.irradiance.assign(f.layout.probeY.size() * f.slots() * f.directions() * 3, 0.0f);
@@ -284,6 +340,17 @@ TEST(GiHost, ProbeFileRoundTripsExactly) {
   EXPECT_TRUE(g.sky);
   EXPECT_EQ(g.irradiance, f.irradiance);
   EXPECT_EQ(encodeProbeFile(g), encodeProbeFile(f));
+  // With a second layer (gi.layers): heights, values and counts of both layers.
+  const ProbeFile lf = sampleFile(Basis::FarCry3, Storage::Rgba16F, false, 2);
+  const fs::path lp = scratch("roundtrip-layers.sqgi");
+  writeProbeFile(lp, lf);
+  const ProbeFile lg = readProbeFile(lp);
+  EXPECT_EQ(lg.layout.layers, 2u);
+  EXPECT_EQ(lg.layout.layerSpacing, 6.0f);
+  EXPECT_EQ(lg.layout.above, 2u);
+  EXPECT_EQ(lg.irradiance, lf.irradiance);
+  EXPECT_FLOAT_EQ(lg.layout.probeY[lg.layout.cells() + 5 * 32 + 5], lf.layout.probeY[5 * 32 + 5] + 6);
+  EXPECT_EQ(encodeProbeFile(lg), encodeProbeFile(lf));
 }
 
 void expectError(const fs::path& p, const std::string& what) {
@@ -329,6 +396,11 @@ TEST(GiHost, BadProbeFilesAreErrorsNamingTheFile) {
   v[32] = 1;  // the sky's light, in 8-bit storage
   writeBytes(p, v);
   expectError(p, "sky's light in 8-bit storage");
+  // The layer count follows the shard, shard count, origin and sector counts (byte 60).
+  v = good;
+  v[60] = 9;
+  writeBytes(p, v);
+  expectError(p, "9 layers");
   expectError(scratch("missing.sqgi"), "cannot open");
 }
 
@@ -358,6 +430,24 @@ TEST(GiHost, ShardsMergeIntoTheBytesOfOneBakeAndMismatchesAreRefused) {
   const fs::path o = scratch("other.sqgi");
   writeProbeFile(o, other);
   refused({paths[0], o}, "another scene");
+  // Shards of a layered bake merge layer by layer; a shard with other layers is refused.
+  const ProbeFile layered = sampleFile(Basis::FarCry3, Storage::Rgba16F, false, 2);
+  std::vector<ProbeFile> parts;
+  for (uint32_t i = 0; i < 2; ++i) {
+    parts.push_back(layered);
+    parts.back().shard = i, parts.back().shards = 2;
+    parts.back().sectorPresent = {uint8_t(i == 0), uint8_t(i == 1)};
+  }
+  const std::vector<fs::path> names = {"layered0.sqgi", "layered1.sqgi"};
+  EXPECT_EQ(encodeProbeFile(mergeProbeFiles(parts, names)), encodeProbeFile(layered));
+  ProbeFile flat = sampleFile(Basis::FarCry3, Storage::Rgba16F);
+  flat.shard = 1, flat.shards = 2, flat.sectorPresent = {0, 1};
+  try {
+    mergeProbeFiles({parts[0], flat}, names);
+    ADD_FAILURE() << "merged shards of one and two layers";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("layers"), std::string::npos) << e.what();
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -504,7 +594,13 @@ class GiRuntime : public GiTest {
   }
   // With sky: the sky's slots hold kSkyUp (horizon, zenith) in the upward directions, 0.3 in the rest.
   static constexpr glm::vec2 kSkyUp{0.6f, 2.0f};
-  fs::path writeProbes(const Scene& s, Basis basis, const std::function<float(uint32_t)>& value, bool sky = false) const {
+  // With layers (gi.layers = 3, 6 m apart: probes at 1.5, 7.5 and 13.5 m), layer l's values are
+  // kLayerScale[l] times layer 0's, and the layers above leave out a 5 x 5 hole of their own,
+  // cells i 10-14, j 2-6 (x in [20, 30], z in [4, 14]).
+  static constexpr float kLayerScale[3] = {1.0f, 2.5f, 5.5f};
+  static bool inUpperHole(uint32_t i, uint32_t j) { return i >= 10 && i <= 14 && j >= 2 && j <= 6; }
+  fs::path writeProbes(const Scene& s, Basis basis, const std::function<float(uint32_t)>& value, bool sky = false,
+                       uint32_t layers = 1) const {
     ProbeFile f;
     f.sceneHash = geometryHash(s);
     f.latitude = s.latitudeDegrees, f.dayOfYear = s.dayOfYear;
@@ -514,6 +610,13 @@ class GiRuntime : public GiTest {
       for (uint32_t i = 0; i < kSectorProbes; ++i)
         if (!inHole(i, j)) cells.push_back(glm::ivec2(i, j));
     f.layout = layoutWith({0, 0}, cells, 1.5f);
+    if (layers > 1) {
+      f.layout.layers = layers, f.layout.layerSpacing = 6;
+      f.layout.probeY.resize(f.layout.probes(), kNaN);
+      for (uint32_t l = 1; l < layers; ++l)
+        for (glm::ivec2 c : cells)
+          if (!inUpperHole(c.x, c.y)) f.layout.probeY[l * f.layout.cells() + c.y * kSectorProbes + c.x] = 1.5f + 6.0f * l;
+    }
     f.sectorPresent = {1};
     f.backFaces.assign(f.layout.probeY.size(), 0.0f);
     f.irradiance.assign(f.layout.probeY.size() * f.slots() * f.directions() * 3, 0.0f);
@@ -523,7 +626,8 @@ class GiRuntime : public GiTest {
         for (uint32_t h = 0; h < f.slots(); ++h)
           for (uint32_t d = 0; d < f.directions(); ++d)
             for (uint32_t k = 0; k < 3; ++k) {  // upward directions hold value(h); the rest 0.9
-              const float up = h >= kHours ? kSkyUp[h - kHours] : value(h), rest = h >= kHours ? 0.3f : 0.9f;
+              const float scale = kLayerScale[c / f.layout.cells()];
+              const float up = (h >= kHours ? kSkyUp[h - kHours] : value(h)) * scale, rest = (h >= kHours ? 0.3f : 0.9f) * scale;
               f.irradiance[f.index(c, h, d) + k] =
                   quantize(f.storage, basis == Basis::ShL2 ? kSh[d] * up : dirs[d].y > 0 ? up : rest);
             }
@@ -575,6 +679,44 @@ TEST_P(GiRuntime, AddsTheProbesBounceThroughWeightsHolesEdgesAndFade) {
     expectAdded(with, without, {32.5f, 0, 10}, e, sun, "at the grid's edge");
     expectAdded(with, without, {34, 0, 10}, 0, sun, "beyond every probe");
     expectAdded(with, without, {22, 4.5f, 22}, e * (1 - 3.0f / 6.0f), sun, "3 m above the probes (fade over 6 m)");
+    for (double v : with.values) ASSERT_TRUE(std::isfinite(v));
+  }
+}
+
+// gi.layers = 3: platforms at heights between and above the layers (1.5, 7.5, 13.5 m) get the
+// blend of the two layers around them by height, t = (y - 1.5) / 6 clamped to [0, 2]: at 4.5 m
+// t = 1/2, half of layer 0's and half of layer 1's; at 7.5 m layer 1's; at 10.5 m half of 1's and
+// 2's; at 16.5 m layer 2's faded 3 m above it (by half). In the layers' own hole (no probe above
+// layer 0) a platform at 4.5 m gets layer 0's, faded by half (3 m above it). The floor: layer 0's.
+TEST_P(GiRuntime, BlendsTheLayersAroundAPixelsHeight) {
+  std::vector<Mesh> meshes = {floorMesh(-16, 48, -16, 48, 0, 0)};
+  const struct {
+    glm::vec3 lo, hi;
+  } platforms[] = {{{17, 0, 17}, {19.5f, 16.5f, 19.5f}},  // centre (18.25, 18.25), 3.5 m below the camera
+                   {{21, 0, 14}, {24, 10.5f, 18}},         // centre (22.5, 16)
+                   {{8, 0, 22}, {11, 7.5f, 26}},           // centre (9.5, 24)
+                   {{14, 0, 26}, {18, 4.5f, 30}},          // centre (16, 28)
+                   {{23, 0, 6}, {27, 4.5f, 10}}};          // centre (25, 8): in the layers' hole
+  // (Each test point is seen past the others from the camera above (16, 20, 16).)
+  for (const auto& p : platforms)
+    for (Mesh& m : box(p.lo, p.hi, 0)) meshes.push_back(std::move(m));
+  Scene s = sceneOf(meshes, {grey(kAlbedo)});
+  s.timeOfDay = 12, s.latitudeDegrees = 25;
+  s.camera = {.position = {16, 20, 16}, .target = {16, 0, 16}, .fovYDegrees = 90, .nearPlane = 1, .farPlane = 100};
+  const SunSky sun = sunSky(12, 25, s.dayOfYear);
+  for (Basis basis : {Basis::FarCry3, Basis::AmbientCube, Basis::ShL2}) {
+    SCOPED_TRACE(toString(basis));
+    const auto value = [](uint32_t h) { return 0.25f + 0.125f * h; };
+    const fs::path probes = writeProbes(s, basis, value, false, 3);
+    const std::vector<std::string> sets = {"gi.layers=3", "ao.method=off", "world_ao.method=off"};
+    const conformance::Image with = render(s, probes, basis, sets), without = render(s, {}, basis, sets);
+    const float e = value(4) * (basis == Basis::ShL2 ? shUp() : 1.0f);
+    expectAdded(with, without, {5, 0, 10}, e, sun, "the floor: layer 0");
+    expectAdded(with, without, {16, 4.5f, 28}, e * (kLayerScale[0] + kLayerScale[1]) / 2, sun, "4.5 m: layers 0 and 1");
+    expectAdded(with, without, {9.5f, 7.5f, 24}, e * kLayerScale[1], sun, "7.5 m: layer 1");
+    expectAdded(with, without, {22.5f, 10.5f, 16}, e * (kLayerScale[1] + kLayerScale[2]) / 2, sun, "10.5 m: layers 1 and 2");
+    expectAdded(with, without, {18.25f, 16.5f, 18.25f}, e * kLayerScale[2] * 0.5f, sun, "16.5 m: layer 2, faded by half");
+    expectAdded(with, without, {25, 4.5f, 8}, e * 0.5f, sun, "4.5 m in the layers' hole: layer 0, faded by half");
     for (double v : with.values) ASSERT_TRUE(std::isfinite(v));
   }
 }
@@ -652,6 +794,42 @@ ProbeLayout streetProbes() {
   for (int j = 0; j < 16; ++j)
     for (int i = 4; i < 8; ++i) cells.push_back({i, j});  // x in [8, 16]: the street
   return layoutWith({0, 0}, cells, 1.5f);
+}
+
+// gi.layers: a probe of layer 1 bakes exactly what a probe of one layer at the same place bakes
+// (each layer is its own batch of 16 x 16 slots: its cube maps, its sector's shadow box), and
+// layer 0 what the one-layer bake of the same cells does. In the street between 10 m walls the
+// probes at 1.5 and 7.5 m see different light (the test is not trivially met).
+TEST_P(GiTest, EachLayerBakesWhatOneLayerAtItsHeightBakes) {
+  if (!canBake()) GTEST_SKIP() << GetParam() << " has no compute (the bake's convolution)";
+  const Scene s = street();
+  const std::vector<glm::ivec2> cells = {{5, 3}, {6, 9}, {5, 12}}, upper = {{5, 3}, {6, 9}};
+  ProbeLayout layered = layoutWith({0, 0}, cells, 1.5f);
+  layered.layers = 2, layered.layerSpacing = 6;
+  layered.probeY.resize(layered.probes(), kNaN);
+  for (glm::ivec2 c : upper) layered.probeY[layered.cells() + c.y * kSectorProbes + c.x] = 7.5f;
+  const BakeSettings settings{.storage = Storage::Rgba16F};
+  const ProbeFile both = bakeProbes(*device_, s, layered, settings);
+  const ProbeFile low = bakeProbes(*device_, s, layoutWith({0, 0}, cells, 1.5f), settings);
+  const ProbeFile high = bakeProbes(*device_, s, layoutWith({0, 0}, upper, 7.5f), settings);
+  ASSERT_EQ(both.irradiance.size(), 2 * low.irradiance.size());
+  const size_t perProbe = size_t(both.slots()) * both.directions() * 3, cellsN = layered.cells();
+  for (glm::ivec2 c : cells) {
+    const size_t cell = c.y * kSectorProbes + c.x;
+    EXPECT_TRUE(std::equal(low.irradiance.begin() + cell * perProbe, low.irradiance.begin() + (cell + 1) * perProbe,
+                           both.irradiance.begin() + cell * perProbe))
+        << "layer 0, cell (" << c.x << ", " << c.y << ")";
+  }
+  for (glm::ivec2 c : upper) {
+    const size_t cell = c.y * kSectorProbes + c.x;
+    EXPECT_TRUE(std::equal(high.irradiance.begin() + cell * perProbe, high.irradiance.begin() + (cell + 1) * perProbe,
+                           both.irradiance.begin() + (cellsN + cell) * perProbe))
+        << "layer 1, cell (" << c.x << ", " << c.y << ")";
+    EXPECT_FALSE(std::equal(low.irradiance.begin() + cell * perProbe, low.irradiance.begin() + (cell + 1) * perProbe,
+                            high.irradiance.begin() + cell * perProbe))
+        << "1.5 and 7.5 m see the same light";
+  }
+  EXPECT_TRUE(std::isnan(both.layout.probeY[cellsN + 12 * kSectorProbes + 5])) << "no layer-1 probe placed there";
 }
 
 // The bake and the GI frame of the street agree with vulkan's (another rasterizer and shader

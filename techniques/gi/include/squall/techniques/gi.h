@@ -76,33 +76,65 @@ enum class Storage : uint32_t {
 };
 const char* toString(Storage storage);
 
-// Where probes go: one layer (2.5D) on the 2 m grid, at `height` above walkable ground.
+// Where probes go: on the 2 m grid, at `height` above walkable ground (layer 0, the talk's one
+// layer: 2.5D), and with layers > 1 (next-gen, the talk's "more than one layer in height"; slide
+// 32) layer k at k x layerSpacing above layer 0's probe, where the scene has multi-storey space
+// there (placeProbes).
 struct PlacementSettings {
   float height = 1.5f;          // probe height above the walkable surface, metres
   float maxSlopeDegrees = 40;   // steeper surfaces are not walkable
   float headroom = 1.8f;        // free space needed above the surface
   float maxStep = 0.6f;         // largest height difference between neighbouring walkable cells
+  uint32_t layers = 1;          // gi.layers: 1 to kMaxLayers
+  float layerSpacing = 6.0f;    // metres between layers (gi.fade_height's default: a layer's light fades out where the next begins)
 };
+inline constexpr uint32_t kMaxLayers = 4;
 
 struct ProbeLayout {
   glm::vec3 origin{0};                // world x, z of the grid's corner (y unused)
   uint32_t sectorsX = 0, sectorsZ = 0;
-  // Per cell (sectorsX * 16 by sectorsZ * 16, row-major in z then x): the probe's world height,
-  // or NaN where there is none.
+  uint32_t layers = 1;                // probe layers in height (PlacementSettings::layers)
+  float layerSpacing = 0;             // metres between them (0 with one layer)
+  // Per probe slot, layer by layer (probe = layer * cells() + cell; cells sectorsX * 16 by
+  // sectorsZ * 16, row-major in z then x): the probe's world height, or NaN where there is none.
   std::vector<float> probeY;
   uint64_t bruteForce = 0;  // cells of the scene's bounds (a probe in every cell)
   uint64_t walkable = 0;    // cells with a walkable surface and headroom
-  uint64_t placed = 0;      // walkable and reachable from the camera's street
-  uint64_t inside = 0;      // of those, found inside geometry by the bake and left out
+  uint64_t placed = 0;      // layer 0: walkable and reachable from the camera's street
+  uint64_t above = 0;       // layers 1 and up: probes placed above layer 0's
+  uint64_t inside = 0;      // of all, found inside geometry by the bake and left out
   uint32_t cellsX() const { return sectorsX * kSectorProbes; }
   uint32_t cellsZ() const { return sectorsZ * kSectorProbes; }
+  size_t cells() const { return size_t(cellsX()) * cellsZ(); }
+  size_t probes() const { return cells() * layers; }
+  // Probe slot `probe`'s world position (its y probeY[probe]).
+  glm::vec3 position(size_t probe) const {
+    const size_t cell = probe % cells();
+    return {origin.x + (float(cell % cellsX()) + 0.5f) * kCellSize, probeY[probe],
+            origin.z + (float(cell / cellsX()) + 0.5f) * kCellSize};
+  }
+  // The probe slot of probe k (row k / 16, column k % 16) of sector `sector`'s 16 x 16 in `layer`.
+  size_t probeAt(uint32_t sector, uint32_t layer, uint32_t k) const {
+    const uint32_t sx = sector % sectorsX, sz = sector / sectorsX;
+    return layer * cells() + size_t(sz * kSectorProbes + k / kSectorProbes) * cellsX() + sx * kSectorProbes + k % kSectorProbes;
+  }
+  // The sector (index in sectorsX * sectorsZ) of probe slot `probe`.
+  uint32_t sectorOf(size_t probe) const {
+    const size_t cell = probe % cells();
+    return uint32_t((cell / cellsX()) / kSectorProbes * sectorsX + (cell % cellsX()) / kSectorProbes);
+  }
 };
 
 // Walkable cells from the scene's geometry: for each cell centre, the surfaces a vertical line
 // meets; a surface is walkable when it faces up within maxSlope, is not water, and has headroom;
 // the lowest such surface of a cell is its candidate (the street under an arcade rather than the
 // roof above), kept when a 4-connected walk of steps under maxStep reaches it from the cell
-// nearest the scene's camera.
+// nearest the scene's camera: layer 0. Layer k > 0 of a cell with a layer-0 probe at y0 stands at
+// y0 + k layerSpacing where (1) the cell's vertical line is free of every surface from the ground
+// to 0.5 m above it (layer k - 1 placed and open air up to layer k: under an arcade or a
+// balcony there is none) and (2) the space is multi-storey: some surface within layerSpacing
+// (the cells around, 7 x 7) rises above y0 + (k - 1/2) layerSpacing, a building's roof or upper
+// floor that walls reach up to. Open squares and low streets keep one layer.
 ProbeLayout placeProbes(const Scene& scene, const PlacementSettings& settings);
 
 struct BakeSettings {
@@ -126,10 +158,12 @@ struct BakeSettings {
 };
 // What a tier asks the bake for: its gi.basis, gi.storage and gi.face_size, the rest as above.
 BakeSettings bakeSettings(const ResolvedTier& tier);
+// What a tier asks placement for: its gi.layers, spaced by gi.fade_height, the rest as above.
+PlacementSettings placementSettings(const ResolvedTier& tier);
 
 // What a bake produces, and the file's contents (writeProbeFile / readProbeFile).
 struct ProbeFile {
-  static constexpr uint32_t kVersion = 2;  // 2: the sky slots (flags after the storage)
+  static constexpr uint32_t kVersion = 3;  // 2: the sky slots (flags after the storage); 3: layers
   uint64_t sceneHash = 0;  // geometryHash(scene)
   float latitude = 0;      // the sun's path depends on them
   int32_t dayOfYear = 0;
@@ -138,20 +172,20 @@ struct ProbeFile {
   bool sky = false;        // the sky slots follow the hours (BakeSettings::sky)
   uint32_t bounces = 1;    // of the sun's light (BakeSettings::bounces)
   uint32_t shard = 0, shards = 1;
-  ProbeLayout layout;      // counts, grid; probeY per cell
+  ProbeLayout layout;      // counts, grid, layers; probeY per probe slot
   // Per sector (sectorsX * sectorsZ, row-major): whether this file holds it (a shard holds some).
   std::vector<uint8_t> sectorPresent;
-  // Per cell, per slot (the 8 hours, then with `sky` the horizon's and the zenith's), per stored
-  // direction: RGB irradiance, the hours' normalized (W/m^2 per unit sun illuminance), the sky's
-  // per unit radiance of its colour, quantized to the storage format when written. Missing
-  // probes hold 0.
-  std::vector<float> irradiance;  // [cell][slot][direction][rgb]
-  // Per cell: the fraction of the probe's cube map that showed back faces (inside geometry).
+  // Per probe slot (layout.probeY's order), per slot of light (the 8 hours, then with `sky` the
+  // horizon's and the zenith's), per stored direction: RGB irradiance, the hours' normalized
+  // (W/m^2 per unit sun illuminance), the sky's per unit radiance of its colour, quantized to the
+  // storage format when written. Missing probes hold 0.
+  std::vector<float> irradiance;  // [probe][slot][direction][rgb]
+  // Per probe slot: the fraction of the probe's cube map that showed back faces (inside geometry).
   std::vector<float> backFaces;
   uint32_t directions() const { return basisSize(basis); }  // values per colour (SH L2: coefficients)
   uint32_t slots() const { return kHours + (sky ? 2 : 0); }
-  size_t index(uint32_t cell, uint32_t slot, uint32_t dir) const {
-    return ((static_cast<size_t>(cell) * slots() + slot) * directions() + dir) * 3;
+  size_t index(size_t probe, uint32_t slot, uint32_t dir) const {
+    return ((probe * slots() + slot) * directions() + dir) * 3;
   }
 };
 
@@ -173,7 +207,7 @@ ProbeFile readProbeFile(const std::filesystem::path& path);
 // The same checks on bytes in memory (a shard received over MPI); path names them in errors.
 ProbeFile decodeProbeFile(const std::vector<uint8_t>& bytes, const std::filesystem::path& path);
 // The shards of one bake into one file; throws naming the file for a missing, duplicate or
-// mismatched (scene, version, grid, basis, storage, sky, bounces, shard count) shard.
+// mismatched (scene, version, grid, layers, basis, storage, sky, bounces, shard count) shard.
 ProbeFile mergeProbeFiles(const std::vector<std::filesystem::path>& shards);
 // The same for shards in memory, each named by the path beside it in errors.
 ProbeFile mergeProbeFiles(const std::vector<ProbeFile>& shards, const std::vector<std::filesystem::path>& names);
