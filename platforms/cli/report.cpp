@@ -455,7 +455,7 @@ void probeSweep(Context& ctx, const techniques::Sweep& s, const std::string& bac
       const techniques::ResolvedTier tier = techniques::resolveTier(techniques::frameSchema(), s.baseTier, p->sets, device->caps());
       if (!truth) {
         const auto basis = techniques::gi::basisNamed(tier.getEnum("gi", "basis"));
-        truth = probeTruth(scene, basis, uint32_t(tier.getInt("gi", "bounces")));
+        truth = probeTruth(scene, basis, uint32_t(tier.getInt("gi", "bounces")), tier.getEnum("gi", "sky") == "probes");
       }
       if (isTruth) {
         point.update({{"cost_ms", truth->msPerProbe},

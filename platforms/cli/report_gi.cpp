@@ -3,7 +3,10 @@
 // irradiance at 9:00, 12:00 and 15:00 is compared, direction by direction, with the Embree
 // reference of the sun's bounce at the same probe (truth::sunBounce, with the truth point's
 // gi.bounces: 1 or 2). The truth point is that
-// reference: its cost is Embree's time per probe, its error 0, its own noise reported.
+// reference: its cost is Embree's time per probe, its error 0, its own noise reported. A sweep
+// whose truth point has gi.sky = probes compares the sky's light instead: at the same probes,
+// under noon's sky colours, the irradiance on the six axis normals rebuilt from the sky's slots
+// (or, for a point with gi.sky = analytic, the lighting's analytic dome) against truth::skyLight.
 #include <squall/techniques/gi.h>
 #include <squall/techniques/sky.h>
 #include <squall/truth.h>
@@ -22,6 +25,8 @@ namespace {
 
 constexpr uint32_t kSamples = 4096;
 constexpr uint32_t kHoursCompared[] = {3, 4, 5};  // 9:00, 12:00, 15:00
+const std::vector<glm::vec3> kAxes = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+constexpr float kDomeAlbedo = 0.4f;  // the analytic dome's ground term, at the receiver's albedo (lighting.frag)
 
 // The camera's sector's probes alone (the others NaN).
 gi::ProbeLayout cameraSector(const techniques::Scene& scene) {
@@ -37,9 +42,10 @@ gi::ProbeLayout cameraSector(const techniques::Scene& scene) {
 
 }  // namespace
 
-ProbeSweepTruth probeTruth(const techniques::Scene& scene, gi::Basis basis, uint32_t bounces) {
+ProbeSweepTruth probeTruth(const techniques::Scene& scene, gi::Basis basis, uint32_t bounces, bool sky) {
   ProbeSweepTruth t;
   t.layout = cameraSector(scene);
+  t.sky = sky;
   const truth::SceneTracer tracer(scene);
   const auto dirs = gi::basisDirections(basis);
   const std::vector<glm::vec3> directions(dirs.begin(), dirs.end());
@@ -47,10 +53,20 @@ ProbeSweepTruth probeTruth(const techniques::Scene& scene, gi::Basis basis, uint
   for (size_t k = 0, n = 0; k < t.layout.probeY.size(); ++k)
     if (!std::isnan(t.layout.probeY[k]) && n++ % 4 == 0) cells.push_back(k);
   t.cells = cells;
-  t.values.assign(cells.size() * std::size(kHoursCompared) * directions.size(), 0.0);
+  t.values.assign(cells.size() * (sky ? kAxes.size() : std::size(kHoursCompared) * directions.size()), 0.0);
   std::vector<double> noise(t.values.size(), 0.0);
   const auto t0 = std::chrono::steady_clock::now();
+  const techniques::SunSky noon = techniques::sunSky(12, scene.latitudeDegrees, scene.dayOfYear);
   truth::parallelFor(cells.size(), [&](size_t i) {
+    if (sky) {
+      const truth::SkyLightEstimate e = truth::skyLight(tracer, t.layout.position(cells[i]), kAxes, 30, kSamples, cells[i]);
+      for (size_t n = 0; n < kAxes.size(); ++n)
+        for (uint32_t c = 0; c < 3; ++c) {
+          t.values[i * kAxes.size() + n] += noon.skyHorizon[c] * e.horizon[n][c] + noon.skyZenith[c] * e.zenith[n][c];
+          noise[i * kAxes.size() + n] += noon.skyHorizon[c] * e.horizonError[n][c] + noon.skyZenith[c] * e.zenithError[n][c];
+        }
+      return;
+    }
     for (size_t h = 0; h < std::size(kHoursCompared); ++h) {
       const techniques::SunSky sun = techniques::sunSky(kHoursCompared[h] * gi::kHourStep, scene.latitudeDegrees, scene.dayOfYear);
       const truth::BounceEstimate e = truth::sunBounce(tracer, t.layout.position(cells[i]), directions,
@@ -87,23 +103,50 @@ double bakeAroundCamera(rhi::Device& device, const techniques::Scene& scene, con
 json probePoint(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
                 const ProbeSweepTruth& t) {
   const gi::BakeSettings settings = gi::bakeSettings(tier);
+  // A sky point with gi.sky = analytic: the lighting's dome, compared at the probes its tier's bake
+  // keeps (the bake leaves out those inside geometry).
+  const bool dome = t.sky && !settings.sky;
   const auto t0 = std::chrono::steady_clock::now();
   const gi::ProbeFile f = gi::bakeProbes(device, scene, t.layout, settings);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   uint64_t probes = 0;
   for (float y : t.layout.probeY) probes += !std::isnan(y);
   const uint32_t dirs = f.directions();
+  const techniques::SunSky noon = techniques::sunSky(12, scene.latitudeDegrees, scene.dayOfYear);
   std::vector<double> e;
   size_t beyond = 0;
+  const auto compare = [&](double got, double want) {
+    e.push_back(std::abs(got - want) / t.mean);
+    beyond += e.back() > 0.05;
+  };
   for (size_t i = 0; i < t.cells.size(); ++i) {
     if (std::isnan(f.layout.probeY[t.cells[i]])) continue;  // left out: inside geometry
+    if (t.sky) {
+      for (size_t n = 0; n < kAxes.size(); ++n) {
+        const std::vector<float> w = gi::basisWeights(f.basis, kAxes[n]);
+        double got = 0;
+        for (uint32_t c = 0; c < 3; ++c) {
+          if (dome) {  // lighting.frag: pi skyAmbient (v + 0.2 (1 - v) albedo), v = (1 + n.y) / 2
+            const double v = 0.5 * (1 + kAxes[n].y);
+            got += 3.14159265358979 * noon.skyAmbient[c] * (v + 0.2 * (1 - v) * kDomeAlbedo);
+            continue;
+          }
+          double eh = 0, ez = 0;
+          for (uint32_t d = 0; d < dirs; ++d) {
+            eh += w[d] * f.irradiance[f.index(t.cells[i], gi::kSkyHorizonSlot, d) + c];
+            ez += w[d] * f.irradiance[f.index(t.cells[i], gi::kSkyZenithSlot, d) + c];
+          }
+          got += noon.skyHorizon[c] * std::max(eh, 0.0) + noon.skyZenith[c] * std::max(ez, 0.0);
+        }
+        compare(got, t.values[i * kAxes.size() + n]);
+      }
+      continue;
+    }
     for (size_t h = 0; h < std::size(kHoursCompared); ++h)
       for (uint32_t d = 0; d < dirs; ++d) {
         double got = 0;
-        for (uint32_t c = 0; c < 3; ++c) got += f.irradiance[f.index(uint32_t(t.cells[i]), kHoursCompared[h], d) + c];
-        const double want = t.values[(i * std::size(kHoursCompared) + h) * dirs + d];
-        e.push_back(std::abs(got - want) / t.mean);
-        beyond += e.back() > 0.05;
+        for (uint32_t c = 0; c < 3; ++c) got += f.irradiance[f.index(t.cells[i], kHoursCompared[h], d) + c];
+        compare(got, t.values[(i * std::size(kHoursCompared) + h) * dirs + d]);
       }
   }
   json err = json::object();
@@ -124,7 +167,9 @@ json probePoint(rhi::Device& device, const techniques::Scene& scene, const techn
           {"probes", probes},
           {"compared", e.size()},
           {"error", err},
-          {"error_unit", "|E - E_embree| / mean E_embree, per probe, direction and hour (beyond: 5% of the mean)"},
+          {"error_unit", t.sky ? "|E - E_embree| / mean E_embree of the sky's light under noon's sky, per probe and axis "
+                                 "normal (beyond: 5% of the mean)"
+                               : "|E - E_embree| / mean E_embree, per probe, direction and hour (beyond: 5% of the mean)"},
           {"status", "measured"}};
 }
 

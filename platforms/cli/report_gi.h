@@ -15,13 +15,18 @@ namespace squall::cli {
 struct ProbeSweepTruth {
   techniques::gi::ProbeLayout layout;  // the camera's sector's probes
   std::vector<size_t> cells;           // the compared probes
-  std::vector<double> values;          // [probe][hour][direction]: the sum of the three channels
+  // The sun's bounce: [probe][hour][direction], the sum of the three channels. With `sky` (the
+  // truth point's gi.sky = probes): the sky's light under noon's sky colours, [probe][axis
+  // normal (+x, -x, +y, -y, +z, -z)], the sum of the three channels.
+  std::vector<double> values;
+  bool sky = false;
   double mean = 0;                     // the mean value: the unit of the error
   double noise = 0;                    // the reference's mean standard error, in that unit
   double msPerProbe = 0;
 };
-// bounces: of the sun's light in the reference (truth::sunBounce), the truth point's gi.bounces.
-ProbeSweepTruth probeTruth(const techniques::Scene& scene, techniques::gi::Basis basis, uint32_t bounces);
+// bounces: of the sun's light in the reference (truth::sunBounce), the truth point's gi.bounces;
+// sky: the sky's light instead (truth::skyLight), when the truth point has gi.sky = probes.
+ProbeSweepTruth probeTruth(const techniques::Scene& scene, techniques::gi::Basis basis, uint32_t bounces, bool sky);
 // A point: the bake at the tier, its time and its error against the reference.
 nlohmann::json probePoint(rhi::Device& device, const techniques::Scene& scene, const techniques::ResolvedTier& tier,
                 const ProbeSweepTruth& truth);

@@ -306,6 +306,18 @@ std::vector<Sweep> sweeps() {
                         "the first surfaces lit by the sun and by its bounce traced at them, 4096 cosine-weighted paths "
                         "per direction at every 4th probe of the camera's sector, at 9:00, 12:00 and 15:00",
            .compare = SweepCompare::ProbeIrradiance},
+          {.name = "gi.sky",
+           .description = "the sky's diffuse light at the probes under noon's sky: the lighting's analytic dome (as "
+                          "shipped) against the sky baked into the probes (next-gen), on the six axis normals",
+           .baseTier = "current-gen",
+           .points = {{.label = "analytic dome (as shipped)", .sets = {"gi.storage=rgba16f"}},
+                      {.label = "probes, ambient cube", .sets = {"gi.basis=ambient_cube", "gi.storage=rgba16f", "gi.sky=probes"}},
+                      {.label = "probes, SH L2 (next-gen)", .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.sky=probes"}}},
+           .truth = {.label = "embree", .sets = {"gi.storage=rgba16f", "gi.sky=probes"}},
+           .truthNote = "Embree (platforms/truth, skyLight): the same triangles, albedos and sky, the sky seen from "
+                        "the probe and its first bounce off the surfaces it sees, each lit by its own traced sky, "
+                        "4096 cosine-weighted rays per normal at every 4th probe of the camera's sector",
+           .compare = SweepCompare::ProbeIrradiance},
           // The whole technique per pixel: placement, bake, storage, basis, the bilinear blend and
           // the height fade against the bounce traced at each pixel's own surface.
           {.name = "gi.basis",

@@ -31,4 +31,16 @@ if(SQUALL_VULKAN)
                    -P ${CMAKE_SOURCE_DIR}/tests/cli/check_report.cmake)
   set_tests_properties(gi.report_basis_sweep PROPERTIES FIXTURES_SETUP gi_basis_report LABELS "gi;vulkan;report" TIMEOUT 300)
   set_tests_properties(gi.report_basis_sweep_is_complete PROPERTIES FIXTURES_REQUIRED gi_basis_report LABELS "gi;vulkan;report")
+  # The sky's light at the probes and the layers in height, each against its Embree reference.
+  add_test(NAME gi.report_sky_and_layers_sweeps
+           COMMAND $<TARGET_FILE:squall> report --backend vulkan --sweep gi.sky --sweep gi.layers
+                   --scene ${CMAKE_CURRENT_SOURCE_DIR}/data/court.toml --size 48x27 --frames 1
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/sky_layers_report)
+  add_test(NAME gi.report_sky_and_layers_beat_one_layer_and_the_dome
+           COMMAND ${CMAKE_COMMAND} -DREPORT=${CMAKE_CURRENT_BINARY_DIR}/sky_layers_report/report.json
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gi_report.cmake)
+  set_tests_properties(gi.report_sky_and_layers_sweeps PROPERTIES FIXTURES_SETUP gi_sky_layers_report
+                       LABELS "gi;vulkan;report" TIMEOUT 300)
+  set_tests_properties(gi.report_sky_and_layers_beat_one_layer_and_the_dome PROPERTIES
+                       FIXTURES_REQUIRED gi_sky_layers_report LABELS "gi;vulkan;report")
 endif()
