@@ -32,46 +32,38 @@ layout(set = 1, binding = 10) uniform sampler2D giValues7;  // sh: presence x he
 
 layout(location = 0) out vec4 outIndirect;
 
-#if GI_DIRECTIONS == 9
-#define GI_TARGETS 8
-#elif GI_DIRECTIONS == 6
-#define GI_TARGETS 5
-#else
-#define GI_TARGETS 4
-#endif
-
-// The de-normalized window filtered at (p.x, row) of layer `layer`, premultiplied by presence.
-// `row` is clamped to the layer's first and last texel centres, so filtering never reaches into
-// the layer stacked beside it (each layer clamped to its edge, as the sampler does at the window's).
-struct Window {
-  vec4 v[GI_TARGETS];
-};
-Window windowAt(float x, float row, float layer) {
-  vec2 uv = vec2(x, (row + layer * gi.layers.z) / (gi.layers.z * gi.layers.x));
-  Window w;
-  w.v[0] = textureLod(giValues0, uv, 0.0);
-  w.v[1] = textureLod(giValues1, uv, 0.0);
-  w.v[2] = textureLod(giValues2, uv, 0.0);
-  w.v[3] = textureLod(giValues3, uv, 0.0);
-#if GI_DIRECTIONS >= 6
-  w.v[4] = textureLod(giValues4, uv, 0.0);
-#endif
-#if GI_DIRECTIONS == 9
-  w.v[5] = textureLod(giValues5, uv, 0.0);
-  w.v[6] = textureLod(giValues6, uv, 0.0);
-  w.v[7] = textureLod(giValues7, uv, 0.0);
-#endif
-  return w;
+// Where the window is read: layer A's filtered texel at uvA, and with layers (the includer defines
+// GI_LAYERED: gi_apply_*_layers.frag) blended with layer B's at uvB by blendB. Rows are clamped to
+// a layer's first and last texel centres, so filtering never reaches into the layer stacked beside
+// it (each layer clamped to its edge, as the sampler does at the window's). One layer has its own
+// shaders: llvmpipe samples both sides of a branch, so a layered lookup behind a condition would
+// still cost the one-layer pass its lookups twice (measured: gi 2x).
+vec2 uvA, uvB;
+float blendB = 0.0;
+vec2 layerUv(vec2 p, float layer) {
+  float row = clamp(p.y * gi.layers.z, 0.5, gi.layers.z - 0.5);
+  return vec2(p.x, (row + layer * gi.layers.z) / (gi.layers.z * gi.layers.x));
 }
-
-// Filtered presence and presence x height (gi_denormalize's last targets).
-vec2 presenceOf(Window w) {
-#if GI_DIRECTIONS == 9
-  return vec2(w.v[6].w, w.v[7].x);
-#elif GI_DIRECTIONS == 6
-  return w.v[4].zw;
+vec4 at(sampler2D t) {
+#ifdef GI_LAYERED
+  return mix(textureLod(t, uvA, 0.0), textureLod(t, uvB, 0.0), blendB);
 #else
-  return w.v[3].zw;
+  return textureLod(t, uvA, 0.0);
+#endif
+}
+// Filtered presence and presence x height (gi_denormalize's last targets); `last` is the target
+// that holds the presence (its other channels are values the basis needs: the cube's B of
+// directions 4-5, SH L2's coefficient 8).
+vec2 presenceAt(out vec4 last) {
+#if GI_DIRECTIONS == 9
+  last = at(giValues6);
+  return vec2(last.w, at(giValues7).x);
+#elif GI_DIRECTIONS == 6
+  last = at(giValues4);
+  return last.zw;
+#else
+  last = at(giValues3);
+  return last.zw;
 #endif
 }
 
@@ -85,21 +77,23 @@ void main() {
   // Probe (i, j) stands at the centre of cell (i, j): the texel centre (i + 0.5) / side.
   vec2 p = (world.xz - gi.window.xz) * gi.window.y / gi.window.w;
   if (p.x < 0.0 || p.y < 0.0 || p.x > 1.0 || p.y > 1.0) return;  // outside the resident window
-  float row = clamp(p.y * gi.layers.z, 0.5, gi.layers.z - 0.5);
-  Window w = windowAt(p.x, row, 0.0);
-  vec2 presence = presenceOf(w);
+  uvA = uvB = layerUv(p, 0.0);
+  vec4 last;
+  vec2 presence = presenceAt(last);
   if (presence.x < 1e-4) return;  // far from every probe: the sky ambient alone
-  if (gi.layers.x > 1.5) {
+#ifdef GI_LAYERED
+  {
     // Layer coordinate t from the height above layer 0's (filtered mean) probe height; the two
     // layers around it blended by its fraction (above the top layer: the top layer, faded).
     float t = clamp((world.y - presence.y / presence.x) / gi.layers.y, 0.0, gi.layers.x - 1.0);
-    float l0 = min(floor(t), gi.layers.x - 2.0), f = t - l0;
-    Window a = l0 < 0.5 ? w : windowAt(p.x, row, l0);
-    Window b = windowAt(p.x, row, l0 + 1.0);
-    for (int k = 0; k < GI_TARGETS; ++k) w.v[k] = mix(a.v[k], b.v[k], f);
-    presence = presenceOf(w);
+    float l0 = min(floor(t), gi.layers.x - 2.0);
+    uvA = layerUv(p, l0);
+    uvB = layerUv(p, l0 + 1.0);
+    blendB = t - l0;
+    presence = presenceAt(last);
     if (presence.x < 1e-4) return;
   }
+#endif
   vec3 n = decodeNormal(texelFetch(gbufferNormal, texel, 0).xy);
   // The weight of stored value k for normal n (gi.h basisWeights): the clamped cosine for
   // Far Cry 3's vectors, n^2 on the faces n points to for the ambient cube (max(c, 0)^2), and
@@ -109,18 +103,19 @@ void main() {
   vec4 wt = vec4(kPi * 0.282095, a1 * n.y, a1 * n.z, a1 * n.x);
   vec4 w47 = vec4(a2 * n.x * n.y, a2 * n.y * n.z, kPi / 4.0 * 0.315392 * (3.0 * n.z * n.z - 1.0), a2 * n.x * n.z);
   float w8 = kPi / 4.0 * 0.546274 * (n.x * n.x - n.y * n.y);
-  vec3 e45 = vec3(dot(w47, w.v[3]), dot(w47, w.v[4]), dot(w47, w.v[5])) + w8 * w.v[6].rgb;
+  vec3 e45 = vec3(dot(w47, at(giValues3)), dot(w47, at(giValues4)), dot(w47, at(giValues5))) + w8 * last.rgb;
 #elif GI_DIRECTIONS == 6
   vec4 c = max(vec4(dot(n, gi.basis[0].xyz), dot(n, gi.basis[1].xyz), dot(n, gi.basis[2].xyz), dot(n, gi.basis[3].xyz)), 0.0);
   vec4 wt = c * c;
   vec2 c45 = max(vec2(dot(n, gi.basis[4].xyz), dot(n, gi.basis[5].xyz)), 0.0);
   vec2 w45 = c45 * c45;
-  vec3 e45 = vec3(dot(w45, w.v[3].xy), dot(w45, w.v[3].zw), dot(w45, w.v[4].xy));
+  vec4 rg45 = at(giValues3);
+  vec3 e45 = vec3(dot(w45, rg45.xy), dot(w45, rg45.zw), dot(w45, last.xy));
 #else
   vec4 wt = max(vec4(dot(n, gi.basis[0].xyz), dot(n, gi.basis[1].xyz), dot(n, gi.basis[2].xyz), dot(n, gi.basis[3].xyz)), 0.0);
   vec3 e45 = vec3(0.0);
 #endif
-  vec3 e = vec3(dot(wt, w.v[0]), dot(wt, w.v[1]), dot(wt, w.v[2])) + e45;
+  vec3 e = vec3(dot(wt, at(giValues0)), dot(wt, at(giValues1)), dot(wt, at(giValues2))) + e45;
   float fade = 1.0 - clamp((world.y - presence.y / presence.x) / gi.hours.w, 0.0, 1.0);
   // SH L2's rebuilt irradiance can ring below 0 where the light is one-sided; none is negative.
   outIndirect = vec4(max(e, vec3(0.0)) / presence.x * (fade / kPi), gi.params.y > 0.5 ? fade : 0.0);

@@ -37,8 +37,9 @@ class Gi final : public Technique {
       : ctx_(ctx), file_(std::move(file)), half_(half), fadeHeight_(fadeHeight) {
     rhi::Device& device = ctx.device;
     const bool cube = file_.basis == Basis::AmbientCube, sh = file_.basis == Basis::ShL2;
-    shader_ = loadShader(device, shaders::squall_pass_shaders(),
-                         sh ? "gi/gi_apply_sh.frag" : cube ? "gi/gi_apply_cube.frag" : "gi/gi_apply_fc3.frag");
+    const std::string apply = std::string("gi/gi_apply_") + (sh ? "sh" : cube ? "cube" : "fc3") +
+                              (file_.layout.layers > 1 ? "_layers" : "") + ".frag";
+    shader_ = loadShader(device, shaders::squall_pass_shaders(), apply);
     pipeline_ = createScreenPipeline(ctx, shader_, rhi::Format::RGBA16F, "gi");
     denormalizeShader_ = loadShader(device, shaders::squall_pass_shaders(),
                                     sh     ? "gi/gi_denormalize_sh.frag"
