@@ -275,6 +275,27 @@ void declareKeys(TierSchema& s) {
 // The bake's trade-offs against the Embree reference of the sun's bounce (SweepCompare::
 // ProbeIrradiance): the cube faces' resolution (at half floats, so that 8-bit storage does not
 // hide it), and 8-bit against half-float storage at the shipped face size.
+// The whole technique per pixel (placement, bake, storage, basis, layers, the bilinear blend and
+// the height fade) against the sun's bounce traced at each pixel's own surface.
+Sweep perPixel(std::string name, std::string description, std::vector<SweepPoint> points, SweepPoint truth) {
+  return {.name = std::move(name),
+          .description = std::move(description),
+          .baseTier = "current-gen",
+          .points = std::move(points),
+          .truth = std::move(truth),
+          .truthNote = "Embree (platforms/truth, bounceReference): the sun's single bounce traced at each pixel's own "
+                       "surface about its normal, the whole scene unclipped, 256 cosine-weighted rays per pixel, "
+                       "de-normalized by the frame's sun; the truth row is the costliest configuration, measured "
+                       "against it like the points",
+          .compare = SweepCompare::Reference,
+          .passes = {"gi_denormalize", "gi"},
+          .backends = {"vulkan", "opengl"},  // the bake needs compute; on cpu it takes minutes per point
+          .product = std::string(product::kIndirectDiffuse),
+          .reference = "ray-traced sun bounce",
+          .relativeError = true,
+          .bakeProbes = true};
+}
+
 std::vector<Sweep> sweeps() {
   const std::string truth =
       "Embree (platforms/truth): the same triangles, albedos, sun and one bounce, 4096 cosine-weighted rays per "
@@ -319,55 +340,26 @@ std::vector<Sweep> sweeps() {
                         "the probe and its first bounce off the surfaces it sees, each lit by its own traced sky, "
                         "4096 cosine-weighted rays per normal at every 4th probe of the camera's sector",
            .compare = SweepCompare::ProbeIrradiance},
-          // The whole technique per pixel: placement, bake, storage, basis, the bilinear blend and
-          // the height fade against the bounce traced at each pixel's own surface.
-          {.name = "gi.basis",
-           .description = "per pixel, the indirect diffuse of the view against the bounce traced at each pixel: "
-                          "Far Cry 3's four vectors, the ambient cube and SH L2 (probes baked by the report)",
-           .baseTier = "current-gen",
-           .points = {{.label = "fc3, rgba8, half (as shipped)", .sets = {}},
-                      {.label = "fc3, rgba16f, full", .sets = {"gi.storage=rgba16f", "gi.resolution=full"}},
-                      {.label = "ambient_cube, rgba16f, full",
-                       .sets = {"gi.basis=ambient_cube", "gi.storage=rgba16f", "gi.resolution=full"}},
-                      {.label = "sh_l2, rgba16f, full (next-gen)",
-                       .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full"}}},
-           .truth = {.label = "sh_l2, rgba16f, full, 32x32 faces",
-                     .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full", "gi.face_size=32"}},
-           .truthNote = "Embree (platforms/truth, bounceReference): the sun's single bounce traced at each pixel's own "
-                        "surface about its normal, the whole scene unclipped, 256 cosine-weighted rays per pixel, "
-                        "de-normalized by the frame's sun; the truth row is the costliest configuration, measured "
-                        "against it like the points",
-           .compare = SweepCompare::Reference,
-           .passes = {"gi_denormalize", "gi"},
-           .backends = {"vulkan", "opengl"},  // the bake needs compute; on cpu it takes minutes per point
-           .product = std::string(product::kIndirectDiffuse),
-           .reference = "ray-traced sun bounce",
-           .relativeError = true,
-           .bakeProbes = true},
+          perPixel("gi.basis",
+                   "per pixel, the indirect diffuse of the view against the bounce traced at each pixel: Far Cry 3's four "
+                   "vectors, the ambient cube and SH L2 (probes baked by the report)",
+                   {{.label = "fc3, rgba8, half (as shipped)", .sets = {}},
+                    {.label = "fc3, rgba16f, full", .sets = {"gi.storage=rgba16f", "gi.resolution=full"}},
+                    {.label = "ambient_cube, rgba16f, full", .sets = {"gi.basis=ambient_cube", "gi.storage=rgba16f", "gi.resolution=full"}},
+                    {.label = "sh_l2, rgba16f, full (next-gen)", .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full"}}},
+                   {.label = "sh_l2, rgba16f, full, 32x32 faces",
+                    .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full", "gi.face_size=32"}}),
           // Layers in height (next-gen), where the per-pixel error of one layer is largest: walls
           // above the fade get no bounce from it.
-          {.name = "gi.layers",
-           .description = "per pixel, the indirect diffuse of the view against the bounce traced at each pixel: one "
-                          "layer of probes (as shipped) against layers 6 m apart where buildings rise, at SH L2, half "
-                          "floats, full resolution (probes baked by the report)",
-           .baseTier = "current-gen",
-           .points = {{.label = "1 layer (as shipped)",
-                       .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full"}},
-                      {.label = "3 layers (next-gen)",
-                       .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full", "gi.layers=3"}}},
-           .truth = {.label = "4 layers (the costliest, as truth row)",
-                     .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full", "gi.layers=4"}},
-           .truthNote = "Embree (platforms/truth, bounceReference): the sun's single bounce traced at each pixel's own "
-                        "surface about its normal, the whole scene unclipped, 256 cosine-weighted rays per pixel, "
-                        "de-normalized by the frame's sun; the truth row is the costliest configuration, measured "
-                        "against it like the points",
-           .compare = SweepCompare::Reference,
-           .passes = {"gi_denormalize", "gi"},
-           .backends = {"vulkan", "opengl"},
-           .product = std::string(product::kIndirectDiffuse),
-           .reference = "ray-traced sun bounce",
-           .relativeError = true,
-           .bakeProbes = true}};
+          perPixel("gi.layers",
+                   "per pixel, the indirect diffuse of the view against the bounce traced at each pixel: one layer of "
+                   "probes (as shipped) against layers 6 m apart where buildings rise, at SH L2, half floats, full "
+                   "resolution (probes baked by the report)",
+                   {{.label = "1 layer (as shipped)", .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full"}},
+                    {.label = "3 layers (next-gen)",
+                     .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full", "gi.layers=3"}}},
+                   {.label = "4 layers (the costliest, as truth row)",
+                    .sets = {"gi.basis=sh_l2", "gi.storage=rgba16f", "gi.resolution=full", "gi.layers=4"}})};
 }
 
 std::unique_ptr<Technique> create(FrameContext& ctx, const Scene& scene, std::vector<std::string>& notes) {
