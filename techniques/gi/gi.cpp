@@ -380,10 +380,10 @@ std::unique_ptr<Technique> create(FrameContext& ctx, const Scene& scene, std::ve
       t.getEnum("gi", "sky") != fileSky || t.getInt("gi", "bounces") != int64_t(file.bounces) ||
       t.getInt("gi", "layers") != int64_t(file.layout.layers))
     throw Error(name + ": baked with basis " + toString(file.basis) + ", storage " + toString(file.storage) + ", sky " +
-                fileSky + ", " + std::to_string(file.bounces) + " bounces and " + std::to_string(file.layout.layers) +
-                " layers; the tier asks for " + t.getEnum("gi", "basis") + ", " + t.getEnum("gi", "storage") + ", " +
-                t.getEnum("gi", "sky") + ", " + std::to_string(t.getInt("gi", "bounces")) + " and " +
-                std::to_string(t.getInt("gi", "layers")) + " (bake it with this tier)");
+                fileSky + ", gi.bounces = " + std::to_string(file.bounces) + " and gi.layers = " +
+                std::to_string(file.layout.layers) + "; the tier asks for " + t.getEnum("gi", "basis") + ", " +
+                t.getEnum("gi", "storage") + ", " + t.getEnum("gi", "sky") + ", " + std::to_string(t.getInt("gi", "bounces")) +
+                " and " + std::to_string(t.getInt("gi", "layers")) + " (bake it with this tier)");
   if (file.basis == Basis::ShL2 && ctx.device.caps().limits.maxColorTargets < 8)
     throw Error(name + ": SH L2 probes need 8 colour targets; the device has " +
                 std::to_string(ctx.device.caps().limits.maxColorTargets) + " (bake with gi.basis = ambient_cube)");

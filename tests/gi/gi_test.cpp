@@ -906,6 +906,13 @@ TEST_P(GiTest, NightWrongSceneAndWrongBasis) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("the tier asks for sh_l2"), std::string::npos) << e.what();
   }
+  try {  // a one-layer file where the tier asks for layers in height
+    Renderer r(*device_, s, resolveTier(frameSchema(), "current-gen", {"gi.layers=3"}, device_->caps()), {64, 36});
+    ADD_FAILURE() << "rendered a one-layer file with gi.layers = 3";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("gi.layers = 1; the tier asks for"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+  }
 }
 
 
