@@ -6,6 +6,7 @@ add_library(squall_backend_vulkan STATIC
   src/vulkan_driver.cpp
   src/vulkan_encoder.cpp
   src/vulkan_format.cpp
+  src/vulkan_host_heap.cpp
   src/vulkan_instance.cpp
   src/vulkan_memory.cpp
   src/vulkan_pipeline.cpp
@@ -22,7 +23,7 @@ target_link_libraries(squall_backend_vulkan PUBLIC squall::rhi_backend Vulkan::V
 if(SQUALL_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  add_executable(squall_vulkan_tests test/memory_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
+  add_executable(squall_vulkan_tests test/memory_test.cpp test/host_heap_test.cpp ${SQUALL_TEST_SANITIZER_SOURCES})
   target_include_directories(squall_vulkan_tests PRIVATE src)
   target_link_libraries(squall_vulkan_tests PRIVATE squall_backend_vulkan squall::backends squall_test_support
                         GTest::gtest_main)

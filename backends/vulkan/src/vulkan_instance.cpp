@@ -1,5 +1,6 @@
 // squall Vulkan backend — the VkDevice on the physical device the platform chose, its info and
 // capabilities; the Context. (The instance and the choice: platforms/context/vulkan.)
+#include "vulkan_host_heap.h"
 #include "vulkan_internal.h"
 
 #include <string>
@@ -166,6 +167,8 @@ std::shared_ptr<Context> createContext(const rhi::DeviceDesc& desc, rhi::DeviceI
   check(vkCreateDevice(ctx->physical, &dci, nullptr, &ctx->device), "vkCreateDevice",
         describeObject("device", ctx->props.deviceName));
   vkGetDeviceQueue(ctx->device, ctx->queueFamily, 0, &ctx->queue);
+  // On lavapipe: keep llvmpipe's per-draw scratch memory in the process (vulkan_host_heap.h).
+  keepHostHeapFor(driverProps.driverID);
   ctx->memoryBacking = std::make_unique<DeviceMemoryBacking>(ctx->device);
   ctx->memory = std::make_unique<MemoryAllocator>(*ctx->memoryBacking, ctx->memProps, ctx->props.limits,
                                                   ctx->maxMemoryAllocationSize);
