@@ -304,10 +304,12 @@ TEST(CpuLanes, ModulesOutsideTheLanePathRunScalarAndSayWhy) {
   ASSERT_NE(atomics, nullptr);
   EXPECT_EQ(atomics->lanes, nullptr);
   EXPECT_NE(std::string(atomics->scalarReason).find("atomics"), std::string::npos) << atomics->scalarReason;
-  const cpu::ShaderModule* frag = moduleOf(shaders::find(lib, "sample_fullscreen.frag"));
-  ASSERT_NE(frag, nullptr);
-  EXPECT_EQ(frag->lanes, nullptr);
-  EXPECT_NE(std::string(frag->scalarReason).find("compute shaders"), std::string::npos) << frag->scalarReason;
+  // (fragment shaders have a lane path too: lanes_fragment_test.cpp; vertex shaders do not)
+  const cpu::ShaderModule* vert = moduleOf(shaders::find(lib, "pos_color.vert"));
+  ASSERT_NE(vert, nullptr);
+  EXPECT_EQ(vert->lanes, nullptr);
+  EXPECT_NE(std::string(vert->scalarReason).find("compute and fragment shaders"), std::string::npos)
+      << vert->scalarReason;
 
   // And it still runs (scalar, through its fibers) with lanes asked for: reversed in a group.
   auto d = test::validatedDevice("cpu");

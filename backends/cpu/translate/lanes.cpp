@@ -144,7 +144,9 @@ class Emitter {
   explicit Emitter(const std::vector<uint32_t>& words) { parse(words); }
 
   std::string run() {
-    if (model_ != ExecutionModelGLCompute) no("the lane path covers compute shaders (this module's stage runs scalar)");
+    if (model_ != ExecutionModelGLCompute && model_ != ExecutionModelFragment)
+      no("the lane path covers compute and fragment shaders (this module's stage runs scalar)");
+    fragment_ = model_ == ExecutionModelFragment;
     analyseCfg();
     uniformity();
     return emit();
@@ -166,6 +168,7 @@ class Emitter {
         case OpCapability: {
           const Capability c = Capability(in.w[0]);
           if (c != CapabilityShader && c != CapabilityImageQuery && c != CapabilitySampled1D &&
+              c != CapabilityDerivativeControl &&
               c != CapabilityStorageImageWriteWithoutFormat && c != CapabilityStorageImageReadWithoutFormat)
             no("capability " + std::to_string(c));
           break;
@@ -423,7 +426,8 @@ class Emitter {
       // The one switch handled: a default-only switch, a breakable one-trip construct (what
       // SPIRV-Tools' merge-return makes of early returns); any other switch runs scalar.
       if (b.term.op == OpSwitch && (b.term.w.size() != 2 || b.merge.op != OpSelectionMerge)) no("switch (OpSwitch)");
-      if (b.term.op == OpKill || b.term.op == OpTerminateInvocation) no("discard");
+      if ((b.term.op == OpKill || b.term.op == OpTerminateInvocation) && model_ != ExecutionModelFragment)
+        no("discard outside a fragment shader");
       if (b.term.op == OpReturnValue) no("a return value");
       if (b.term.op == OpNop) no("a block without a terminator");
     }
@@ -651,7 +655,18 @@ class Emitter {
             const uint32_t root = ptrs_.count(in.w[2]) ? ptrs_.at(in.w[2]).root : 0;
             if (!root) no("a load through a function variable left after SSA");
             const StorageClass sc = globals_.at(root).second;
-            if (sc == StorageClassInput) {
+            if (sc == StorageClassInput && fragment_) {
+              // every fragment input differs between lanes (built-ins and locations alike)
+              const BuiltIn bi2 = builtinOf(root);
+              if (bi2 != BuiltInMax && bi2 != BuiltInFragCoord && bi2 != BuiltInFrontFacing &&
+                  bi2 != BuiltInHelperInvocation)
+                no("fragment built-in " + std::to_string(bi2));
+              if (bi2 == BuiltInMax && (!has(root, DecorationLocation) || has(root, DecorationComponent)))
+                no("a fragment input without a location of its own (Component)");
+              v = true;
+            } else if (sc == StorageClassOutput && fragment_) {
+              v = true;  // what this lane stored
+            } else if (sc == StorageClassInput) {
               const BuiltIn bi2 = builtinOf(root);
               if (bi2 == BuiltInGlobalInvocationId || bi2 == BuiltInLocalInvocationId ||
                   bi2 == BuiltInLocalInvocationIndex)
@@ -942,6 +957,14 @@ class Emitter {
         continue;
       }
       if (t.op == OpReturn) {
+        line("alive = alive & ~" + ctx.mask + ";");
+        if (ctx.loop && !ctx.loop->divergent) line("goto " + ctx.loop->brk + ";");
+        break;
+      }
+      if (t.op == OpKill || t.op == OpTerminateInvocation) {
+        // discard: the lanes end here, as the scalar invocation returns (or throws Discard) at
+        // its discard, and never write (the rasterizer skips B.discarded's lanes).
+        line("B.discarded = B.discarded | " + ctx.mask + ";");
         line("alive = alive & ~" + ctx.mask + ";");
         if (ctx.loop && !ctx.loop->divergent) line("goto " + ctx.loop->brk + ";");
         break;
@@ -1347,6 +1370,21 @@ class Emitter {
              std::to_string(dec(arrayType, DecorationArrayStride)) + ")); }");
         return;
       }
+      case OpDPdx:
+      case OpDPdxFine:
+      case OpDPdxCoarse:
+        return derivative(in, mask, "dfdx");
+      case OpDPdy:
+      case OpDPdyFine:
+      case OpDPdyCoarse:
+        return derivative(in, mask, "dfdy");
+      case OpFwidth:
+      case OpFwidthFine:
+      case OpFwidthCoarse:
+        return derivative(in, mask, "fwidth");
+      case OpImageSampleImplicitLod:
+        if (!fragment_) no(opName(in.op));
+        return emitImage(in, mask);
       case OpImageFetch:
       case OpImageSampleExplicitLod:
       case OpImageRead:
@@ -1363,6 +1401,19 @@ class Emitter {
         if (in.op >= OpAtomicLoad && in.op <= OpAtomicXor) no("atomics");
         no(opName(in.op));
     }
+  }
+
+  // dFdx / dFdy / fwidth (fine and coarse alike, as the scalar runtime's): lane shuffles within
+  // each quad (lanes.h Ops::dfdx); of a uniform value, what four equal lanes give (x - x).
+  void derivative(const Inst& in, const std::string& mask, const std::string& f) {
+    if (!fragment_) no("derivatives outside a fragment shader");
+    componentwise(in, mask, Kind::F,
+                  [&](const std::vector<std::string>& a, bool vy) {
+                    if (vy) return "L::" + f + "(" + a[0] + ")";
+                    if (f == "fwidth") return "::squall::cpu::lanes::uniformFwidth(" + a[0] + ")";
+                    return "(" + a[0] + " - " + a[0] + ")";
+                  },
+                  {in.w[2]});
   }
 
   // GLM's dot: (a*b) summed as compute_dot does: x + y; x + y + z; (x + y) + (z + w).
@@ -1584,6 +1635,43 @@ class Emitter {
           true);
       return;
     }
+    if (in.op == OpImageSampleImplicitLod) {
+      // texture(s, coord[, bias]): the level from the coordinates' derivatives across the quad,
+      // as images.h's implicitLod computes it (gradientLod's arithmetic, the same: the larger
+      // of the two axes' squared scale factors, 0.5 * log2), plus the bias; then the lookup at
+      // that level, lane by lane (a level per lane), as the scalar texture() does.
+      if (mask0 != 0 && mask0 != ImageOperandsBiasMask) no("texture() operands other than a bias");
+      if (!ri.sampled || ri.type.rfind("sampler", 0) != 0) no("texture() on an integer sampler");
+      const std::string K = ri.type == "sampler2D"        ? "Tex2D"
+                            : ri.type == "sampler2DArray" ? "Tex2DArray"
+                            : ri.type == "sampler3D"      ? "Tex3D"
+                                                          : "TexCube";
+      if (K == "TexCube" && ri.type != "samplerCube") no("this sampler type");
+      const uint32_t gn = (K == "Tex2D" || K == "Tex2DArray") ? 2 : 3;
+      const bool vy = var(id);
+      const char* gv = gn == 2 ? "glm::vec2" : "glm::vec3";
+      open("");
+      std::string gx = std::string(gv) + "(", gy = gx;
+      for (uint32_t k = 0; k < gn; ++k) {
+        const std::string c = op(coord, k, Kind::F, vy);
+        line(std::string(vy ? "const F" : "const float") + " dx" + std::to_string(k) + " = " +
+             (vy ? "L::dfdx(" + c + ")" : "(" + c + " - " + c + ")") + ";");
+        line(std::string(vy ? "const F" : "const float") + " dy" + std::to_string(k) + " = " +
+             (vy ? "L::dfdy(" + c + ")" : "(" + c + " - " + c + ")") + ";");
+        gx += (k ? ", " : "") + std::string("L::at(dx") + std::to_string(k) + ", l)";
+        gy += (k ? ", " : "") + std::string("L::at(dy") + std::to_string(k) + ", l)";
+      }
+      gx += ")";
+      gy += ")";
+      std::string lod = G + "gradientLod<::squall::rhi::TextureType::" + (K == "TexCube" ? "Cube" : K) + ">(*" + r +
+                        ".b, " + gx + ", " + gy + ")";
+      if (mask0 == ImageOperandsBiasMask) lod = "(" + lod + " + " + laneOf(in.w[5], 0) + ")";
+      laneCall(id, mask, G + "textureLod(" + r + ", " + laneVec(cn == 2 ? "glm::vec2" : "glm::vec3", coord, cn) +
+                             ", " + lod + ")",
+               true);
+      close();
+      return;
+    }
     // OpImageSampleExplicitLod with Lod only (Grad, offsets: scalar).
     if (mask0 != ImageOperandsLodMask) no("textureLod operands other than the level (gradients, offsets)");
     const uint32_t lodId = in.w[5];
@@ -1737,6 +1825,38 @@ class Emitter {
     if (flatCount(t) == 0) no("a load or store of a struct or array");
     return a;
   }
+  // Component c of a fragment input or output (through a constant component index at most), in
+  // the batch (lanes.h FragmentBatch): an F lane vector (integers as their bits), or a mask.
+  std::string fragmentSlot(uint32_t ptr, uint32_t c) const {
+    const Ptr& p = ptrs_.at(ptr);
+    const uint32_t root = p.root;
+    const StorageClass sc = globals_.at(root).second;
+    const uint32_t pointee = types_.at(globals_.at(root).first).elem;
+    const Op top = types_.at(pointee).op;
+    if (top != OpTypeVector && top != OpTypeFloat && top != OpTypeInt && top != OpTypeBool)
+      no("a fragment input or output that is not a scalar or vector");
+    if (p.indices.size() > 1 || (p.indices.size() == 1 && !consts_.count(p.indices[0])))
+      no("a fragment input or output indexed at run time");
+    const uint32_t k = (p.indices.empty() ? 0 : constScalar(p.indices[0])) + c;
+    const BuiltIn bi = builtinOf(root);
+    if (sc == StorageClassInput) {
+      if (bi == BuiltInFragCoord) return "B.fragCoord[" + std::to_string(k) + "]";
+      if (bi == BuiltInFrontFacing) return "B.front";
+      if (bi == BuiltInHelperInvocation) return "B.helper";
+      if (bi != BuiltInMax) no("fragment built-in " + std::to_string(bi));
+      const uint32_t loc = dec(root, DecorationLocation);
+      if (loc >= 16 || k >= 4) no("a fragment input location past 15");
+      return "B.in[" + std::to_string(loc) + "][" + std::to_string(k) + "]";
+    }
+    if (bi == BuiltInFragDepth) return "B.depth";
+    if (bi != BuiltInMax) no("fragment output built-in " + std::to_string(bi));
+    if (!has(root, DecorationLocation) || has(root, DecorationComponent) || has(root, DecorationIndex))
+      no("a fragment output without a location of its own (Component, Index)");
+    const uint32_t loc = dec(root, DecorationLocation);
+    if (loc >= 8 || k >= 4) no("a fragment output location past 7");
+    return "B.out[" + std::to_string(loc) + "][" + std::to_string(k) + "]";
+  }
+
   // The byte offset of flattened component c of the leaf.
   uint32_t componentOffset(const Address& a, uint32_t c) const {
     const Type& leaf = types_.at(a.leafType);
@@ -1762,6 +1882,17 @@ class Emitter {
     const uint32_t root = ptrs_.at(in.w[2]).root;
     const StorageClass sc = globals_.at(root).second;
     const Value& v = values_.at(id);
+    if (fragment_ && (sc == StorageClassInput || sc == StorageClassOutput)) {
+      for (uint32_t c = 0; c < v.comps; ++c) {
+        std::string e = fragmentSlot(in.w[2], c);
+        if (v.kind == Kind::U)
+          e = "L::asU(" + e + ")";
+        else if (v.kind == Kind::I)
+          e = "L::asI(" + e + ")";
+        assign(id, c, e, mask);
+      }
+      return;
+    }
     if (sc == StorageClassInput) {
       const BuiltIn bi = builtinOf(root);
       const Ptr& p = ptrs_.at(in.w[2]);
@@ -1830,6 +1961,17 @@ class Emitter {
     const uint32_t ptr = in.w[0], value = in.w[1];
     if (!ptrs_.count(ptr)) no("a store to a function variable left after SSA");
     const StorageClass sc = storageOf(ptr);
+    if (fragment_ && sc == StorageClassOutput) {  // an output: this lane's value, under the mask
+      const Kind k = kindOfId(value);
+      if (k == Kind::B) no("a bool output");
+      for (uint32_t c = 0; c < compsOf(value); ++c) {
+        const std::string slot = fragmentSlot(ptr, c);
+        std::string x = op(value, c, k, true);
+        if (k != Kind::F) x = "L::asF(" + x + ")";
+        line(slot + " = L::sel(" + mask + ", " + x + ", " + slot + ");");
+      }
+      return;
+    }
     if (!(sc == StorageClassStorageBuffer || (sc == StorageClassUniform && isBufferBlock(ptrs_.at(ptr).root))))
       no(sc == StorageClassWorkgroup ? "shared memory" : "a store to storage class " + std::to_string(sc));
     const Address a = address(ptr);
@@ -1837,7 +1979,9 @@ class Emitter {
     if (k == Kind::B) no("a bool in a buffer");
     const Kind leafKind = kindOf(a.leafType);
     open("for (int l = 0; l < N; ++l)");
-    open("if (" + mask + "[l])");
+    // a helper lane's stores have no effect (Vulkan spec, "Helper Invocations"), as the scalar
+    // translation's `if (!gl_HelperInvocation)` guard
+    open(fragment_ ? "if (" + mask + "[l] && !B.helper[l])" : "if (" + mask + "[l])");
     line("B.at(l);");
     line(pointerFor(a));
     open("if (p)");
@@ -1856,7 +2000,7 @@ class Emitter {
     indent_ = 2;
     std::ostringstream body;
     std::swap(out_, body);
-    line("mk0 = L::first(count);");
+    line(fragment_ ? "mk0 = B.live;" : "mk0 = L::first(count);");
     line("alive = mk0;");
     emitBlocks(blocks_[0].label, Ctx{0, nullptr, false, "mk0", "alive"}, 0);
     std::swap(out_, body);
@@ -1872,13 +2016,16 @@ class Emitter {
     s << "#pragma GCC diagnostic ignored \"-Wunused-but-set-variable\"\n";
     s << "struct SquallLanes\n{\n";
     s << "  template <int N>\n";
-    s << "  static void compute(const ::squall::cpu::Bindings& b, glm::uvec3 group, glm::uvec3 groups, glm::uvec3 "
-         "size, "
-         "uint32_t first, uint32_t count)\n  {\n";
+    if (fragment_)
+      s << "  static void fragment(const ::squall::cpu::Bindings& b, ::squall::cpu::lanes::FragmentBatch<N>& B)\n  {\n";
+    else
+      s << "  static void compute(const ::squall::cpu::Bindings& b, glm::uvec3 group, glm::uvec3 groups, glm::uvec3 "
+           "size, "
+           "uint32_t first, uint32_t count)\n  {\n";
     s << "    using L = ::squall::cpu::lanes::Ops<N>;\n";
     s << "    using F = typename L::F;\n    using I = typename L::I;\n    using U = typename L::U;\n    using M = "
          "typename L::M;\n";
-    s << "    const ::squall::cpu::lanes::ComputeBatch<N> B(group, groups, size, first);\n";
+    if (!fragment_) s << "    const ::squall::cpu::lanes::ComputeBatch<N> B(group, groups, size, first);\n";
     s << "    std::byte* const pushBase = const_cast<std::byte*>(b.pushData);\n";
     for (auto& [root, ri] : declaredResources_)
       s << "    const ::squall::cpu::glsl::" << ri.type << " r" << root << "(&b.textures[" << ri.slot << "]);\n";
@@ -1889,13 +2036,18 @@ class Emitter {
     s << body.str();
     s << "  }\n};\n";
     s << "#pragma GCC diagnostic pop\n";
-    s << "const ::squall::cpu::LaneEntries kLanes{&SquallLanes::compute<8>, &SquallLanes::compute<16>};\n";
+    if (fragment_)
+      s << "const ::squall::cpu::LaneEntries kLanes{nullptr, nullptr, &SquallLanes::fragment<8>, "
+           "&SquallLanes::fragment<16>};\n";
+    else
+      s << "const ::squall::cpu::LaneEntries kLanes{&SquallLanes::compute<8>, &SquallLanes::compute<16>};\n";
     return s.str();
   }
 
   // -- state ----------------------------------------------------------------------------------
   uint32_t bound_ = 0, glsl_ = 0, entry_ = 0;
   ExecutionModel model_ = ExecutionModelMax;
+  bool fragment_ = false;
   std::unordered_map<uint32_t, Type> types_;
   std::unordered_map<uint32_t, std::vector<uint32_t>> consts_;
   std::unordered_map<uint32_t, uint32_t> constType_;
@@ -1932,8 +2084,10 @@ LaneCode emitLanes(const std::vector<uint32_t>& words) {
       if (count == 0) no("a malformed module");
       if (op == OpControlBarrier) no("barrier() (OpControlBarrier)");
       if (op >= OpAtomicLoad && op <= OpAtomicXor) no("atomics");
-      if (op == OpEntryPoint && ExecutionModel(words[i + 1]) != ExecutionModelGLCompute)
-        no("the lane path covers compute shaders (this module's stage runs scalar)");
+      if (op == OpEntryPoint && ExecutionModel(words[i + 1]) != ExecutionModelGLCompute &&
+          ExecutionModel(words[i + 1]) != ExecutionModelFragment)
+        no("the lane path covers compute and fragment shaders (this module's stage runs scalar)");
+      if (op == OpDemoteToHelperInvocation) no("demote (OpDemoteToHelperInvocation)");
       i += count;
     }
     // Normalise: every call inlined into the entry point, function variables as SSA values.

@@ -222,6 +222,11 @@ class TileRasterizer {
   const SampleOps& samples_;
   std::vector<InvocationStorage> lanes_;  // a quad's four fragment invocations
   std::unique_ptr<squall::cpu::ExecutionScope> scope_;
+  // The lane path (rasterization.cpp): a triangle's quads in batches of N / 4 through the
+  // fragment shader's lane-wide entry (translate/lanes.cpp), where the module has one at the
+  // configured width (SQUALL_CPU_LANES); null: each quad through shadeQuad.
+  struct LaneQuads;
+  std::unique_ptr<LaneQuads> laneQuads_;
 };
 
 // binning.cpp: triangles in batches, binned to tiles, the tiles rasterized in parallel.

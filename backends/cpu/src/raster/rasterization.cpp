@@ -4,11 +4,19 @@
 // top-left rule, fragments are shaded in 2x2 quads (in lockstep when the shader takes
 // derivatives, with helper lanes where a quad's pixel is not covered), with perspective-correct
 // or flat inputs, and each surviving sample goes to the per-sample operations (per_sample.cpp).
+// Where the fragment shader has a lane-wide variant (translate/lanes.cpp) at the configured width
+// (SQUALL_CPU_LANES: 8 or 16), a triangle's quads go through it N / 4 at a time instead, in the
+// order the quad loop finds them, with the scalar path's inputs and sample writes (LaneQuads).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "raster/raster.h"
+
+// 16-float lane vectors on a baseline x86-64 build: GCC's -Wpsabi notes that AVX-512 code
+// would pass them differently; every lane op is inlined (lanes.h).
+#pragma GCC diagnostic ignored "-Wpsabi"
+#include <squall/cpu/lanes.h>
 
 namespace squall::backends::cpu::raster {
 
@@ -157,13 +165,123 @@ void runLane(Quad& q, uint32_t i) {
   }
 }
 
+template <int N>
+struct LaneBatch {
+  using Entry = void (*)(const squall::cpu::Bindings&, squall::cpu::lanes::FragmentBatch<N>&);
+  Entry entry = nullptr;
+  std::unique_ptr<squall::cpu::lanes::FragmentBatch<N>> b;  // value-initialised: zeroed
+};
+
 }  // namespace
+
+// The lane path: quads of one triangle collected in the order the quad loop finds them, shaded
+// N / 4 at a time by the module's lane entry, then their samples written in that same order.
+struct TileRasterizer::LaneQuads {
+  const Draw& d;
+  const SampleOps& samples;
+  uint32_t width;     // lanes per batch: 8 or 16
+  bool derivatives;   // the shader takes derivatives: helper lanes run (as shadeQuad's lockstep)
+  LaneBatch<8> b8;
+  LaneBatch<16> b16;
+  std::vector<std::byte> stage;  // a lane's outputs where SampleOps reads them (TargetOp::source)
+  Lane pending[16];
+  uint32_t count = 0;
+  const ScreenTriangle* t = nullptr;
+
+  LaneQuads(const Draw& draw, const SampleOps& s, uint32_t w)
+      : d(draw), samples(s), width(w), derivatives(draw.fs->usesDerivatives), stage(draw.fs->invocationBytes + 64) {
+    if (w == 8) {
+      b8.entry = draw.fs->lanes->fragment8;
+      b8.b = std::make_unique<squall::cpu::lanes::FragmentBatch<8>>();
+    } else {
+      b16.entry = draw.fs->lanes->fragment16;
+      b16.b = std::make_unique<squall::cpu::lanes::FragmentBatch<16>>();
+    }
+  }
+  void add(const ScreenTriangle& tri, const Lane (&q)[4]) {
+    t = &tri;
+    for (int i = 0; i < 4; ++i) pending[count + uint32_t(i)] = q[i];
+    count += 4;
+    if (count == width) flush();
+  }
+  void flush() {
+    if (count == 0) return;
+    if (width == 8)
+      run(b8);
+    else
+      run(b16);
+    count = 0;
+  }
+
+  // Lane l's inputs: fillInputs's arithmetic, expression for expression (the same bits).
+  template <int N>
+  void fill(squall::cpu::lanes::FragmentBatch<N>& B, int l, const Lane& ln) const {
+    const ScreenVertex* sv = t->sv;
+    const float w0 = ln.l0 * sv[0].invW, w1 = ln.l1 * sv[1].invW, w2 = ln.l2 * sv[2].invW;
+    const float invW = w0 + w1 + w2;
+    const float z = t->planeZ(ln);
+    const glm::vec4 coord(float(ln.x) + 0.5f, float(ln.y) + 0.5f, z, invW);
+    for (int c = 0; c < 4; ++c) B.fragCoord[c][l] = coord[c];
+    B.front[l] = t->tri->front ? -1 : 0;
+    B.helper[l] = ln.covered ? 0 : -1;
+    B.live[l] = (ln.covered || derivatives) ? -1 : 0;
+    B.depth[l] = z;
+    B.discarded[l] = 0;
+    B.x[l] = ln.x;
+    B.y[l] = ln.y;
+    const float p0 = w0 / invW, p1 = w1 / invW, p2 = w2 / invW;
+    for (const Slot& in : d.resolved.fsIn) {
+      const uint32_t loc = in.location;
+      const glm::vec4 v = in.flat ? t->tri->provoking[1 + loc]
+                                  : p0 * sv[0].src[1 + loc] + p1 * sv[1].src[1 + loc] + p2 * sv[2].src[1 + loc];
+      for (int c = 0; c < 4; ++c) std::memcpy(reinterpret_cast<float*>(&B.in[loc][c]) + l, &v[c], 4);  // bits
+    }
+  }
+
+  template <int N>
+  void run(LaneBatch<N>& lb) {
+    auto& B = *lb.b;
+    std::memset(static_cast<void*>(B.out), 0, sizeof B.out);  // as the scalar struct's outputs start
+    for (int l = 0; l < N; ++l) {
+      if (uint32_t(l) < count) {
+        fill(B, l, pending[l]);
+      } else {  // past the batch's quads: never run, never written
+        B.live[l] = 0;
+        B.helper[l] = -1;
+        B.discarded[l] = 0;
+      }
+    }
+    lb.entry(d.bindings, B);
+    for (uint32_t l = 0; l < count; ++l) {
+      const Lane& ln = pending[l];
+      if (!ln.covered || B.discarded[l]) continue;
+      for (const TargetOp& op : d.resolved.targets) {
+        float v[4];
+        for (int c = 0; c < 4; ++c) v[c] = B.out[op.location][c][l];
+        std::memcpy(stage.data() + op.source, v, std::min<uint32_t>(op.bytes, 16));
+      }
+      samples.write(ln.x, ln.y, B.depth[l], stage.data());
+    }
+  }
+};
 
 TileRasterizer::TileRasterizer(const Draw& d, const SampleOps& samples) : d_(d), samples_(samples) {
   if (!d.fs) return;
   lanes_.reserve(4);
   for (int i = 0; i < 4; ++i) lanes_.emplace_back(*d.fs);
   scope_ = std::make_unique<squall::cpu::ExecutionScope>(*d.fs, d.bindings, d.diagnostics);
+  // The lane path where the module has a lane-wide fragment entry at this width and every
+  // colour output is one the batch holds (locations 0-7).
+  const uint32_t width = squall::cpu::laneWidth();
+  const squall::cpu::LaneEntries* entries = d.fs->lanes;
+  bool lanes = entries && ((width == 8 && entries->fragment8) || (width == 16 && entries->fragment16));
+  for (const TargetOp& op : d.resolved.targets)
+    if (op.location >= squall::cpu::lanes::FragmentBatch<8>::kOutputs || op.source < 0 ||
+        size_t(op.source) + op.bytes > d.fs->invocationBytes)
+      lanes = false;
+  for (const Slot& in : d.resolved.fsIn)
+    if (in.location >= squall::cpu::lanes::FragmentBatch<8>::kInputs) lanes = false;
+  if (lanes) laneQuads_ = std::make_unique<LaneQuads>(d, samples, width);
 }
 
 TileRasterizer::~TileRasterizer() = default;
@@ -223,9 +341,13 @@ void TileRasterizer::rasterize(const SetupTriangle& tri, int32_t x0, int32_t y0,
           if (l.covered) samples_.write(l.x, l.y, t.planeZ(l), nullptr);
         continue;
       }
-      shadeQuad<Quad, runLane>(q, *fsm);
+      if (laneQuads_)
+        laneQuads_->add(t, q.lanes);
+      else
+        shadeQuad<Quad, runLane>(q, *fsm);
     }
   }
+  if (laneQuads_) laneQuads_->flush();  // before t goes
 }
 
 }  // namespace squall::backends::cpu::raster

@@ -189,6 +189,59 @@ struct Ops {
   SQUALL_LANE_OP F pow(F x, F y) { return lanes::pow<N>(x, y); }
   SQUALL_LANE_OP F atan(F x) { return lanes::atan<N>(x); }
   SQUALL_LANE_OP F atan2(F y, F x) { return lanes::atan2<N>(y, x); }
+
+  // -- derivatives across each 2x2 quad of a fragment batch (lanes 4q..4q+3: top-left,
+  // top-right, bottom-left, bottom-right), as FragmentInvocation::dFdx/dFdy compute them
+  // (shader.h): dFdx = v[row | 1] - v[row] (row = lane & 2), dFdy = v[2 | col] - v[col] (col =
+  // lane & 1); fine and coarse alike, as there. fwidth = abs(dFdx) + abs(dFdy) (glm::abs).
+  SQUALL_LANE_OP F dfdx(F v) {
+    I hi, lo;
+    for (int i = 0; i < N; ++i) {
+      hi[i] = (i & ~3) | (i & 2) | 1;
+      lo[i] = (i & ~3) | (i & 2);
+    }
+    return __builtin_shuffle(v, hi) - __builtin_shuffle(v, lo);
+  }
+  SQUALL_LANE_OP F dfdy(F v) {
+    I hi, lo;
+    for (int i = 0; i < N; ++i) {
+      hi[i] = (i & ~3) | 2 | (i & 1);
+      lo[i] = (i & ~3) | (i & 1);
+    }
+    return __builtin_shuffle(v, hi) - __builtin_shuffle(v, lo);
+  }
+  SQUALL_LANE_OP F fwidth(F v) { return fabs(dfdx(v)) + fabs(dfdy(v)); }
+};
+
+// fwidth of a uniform value: four equal lanes' abs(x - x) + abs(x - x), as the scalar path.
+inline float uniformFwidth(float x) {
+  const float d = x - x;
+  const float a = d >= 0.0f ? d : -d;  // glm::abs
+  return a + a;
+}
+
+// A batch of N / 4 fragment quads of one primitive in one tile, as the rasterizer's quad loop
+// would shade them one after the other (raster/rasterization.cpp): per lane, its built-ins and
+// its interpolated inputs (the bits the scalar path's fillInputs gives), in; its outputs,
+// gl_FragDepth and whether it discarded, out.
+template <int N>
+struct FragmentBatch {
+  using F = F32<N>;
+  using M = I32<N>;
+  static constexpr int kInputs = 16;   // locations (raster::kMaxVaryings)
+  static constexpr int kOutputs = 8;   // colour outputs (locations)
+  F fragCoord[4];
+  M front;     // gl_FrontFacing
+  M helper;    // gl_HelperInvocation: outside the primitive, run for derivatives only
+  M live;      // the lanes to run (a partial batch's tail and, without derivatives, helpers out)
+  F in[kInputs][4];    // each input location's four 32-bit words (integers as their bits)
+  F out[kOutputs][4];  // each output location's (zero unless written, as the scalar struct's)
+  F depth;             // gl_FragDepth: the interpolated depth unless the shader writes it
+  M discarded;         // set where the lane executed discard
+  int32_t x[N], y[N];
+  // Names lane l's invocation in diagnostics, and whether it is a helper (its stores and
+  // atomics have no effect), as the scalar path's setInvocation per lane.
+  void at(int l) const { setInvocation("fragment", glm::ivec3(x[l], y[l], 0), helper[l] != 0); }
 };
 
 // textureLod(s, coord, lod) for the lanes of `mask`, lod uniform, not a cube: lane l's

@@ -292,6 +292,11 @@ struct GeometryInvocation {
 // A translated shader, type-erased for the backend.
 enum class Stage : uint8_t { Vertex, Geometry, Fragment, Compute };
 
+namespace lanes {
+template <int N>
+struct FragmentBatch;  // lanes.h
+}  // namespace lanes
+
 // The lane-wide entry points of a module (the translator's lane emitter, translate/lanes.cpp;
 // what they call: lanes.h), where it has them. compute<N>: runs invocations [first, first +
 // count) (count <= N, local index order) of workgroup `group` (of `size` invocations) of a
@@ -301,6 +306,13 @@ struct LaneEntries {
                            uint32_t count);
   Compute compute8 = nullptr;
   Compute compute16 = nullptr;
+  // fragment<N>: a batch of N / 4 2x2 quads of one primitive (lanes 4q..4q+3: quad q's
+  // top-left, top-right, bottom-left, bottom-right pixel), their inputs, masks and outputs in
+  // the batch (lanes.h FragmentBatch; raster/rasterization.cpp fills it and writes the samples).
+  using Fragment8 = void (*)(const Bindings& b, lanes::FragmentBatch<8>& batch);
+  using Fragment16 = void (*)(const Bindings& b, lanes::FragmentBatch<16>& batch);
+  Fragment8 fragment8 = nullptr;
+  Fragment16 fragment16 = nullptr;
 };
 
 struct ShaderModule {
