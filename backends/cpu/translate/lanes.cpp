@@ -1197,6 +1197,15 @@ class Emitter {
                                return vy ? "L::srem(" + a[0] + ", " + a[1] + ")" : "(" + a[0] + " % " + a[1] + ")";
                              },
                              {in.w[2], in.w[3]});
+      // OpSMod: the scalar translation writes C++'s `%` for it as for OpSRem (SPIRV-Cross), a
+      // remainder with the dividend's sign; the same here, so that the bits agree (GLSL leaves `%`
+      // of negative operands undefined).
+      case OpSMod:
+        return componentwise(in, mask, Kind::I,
+                             [](const std::vector<std::string>& a, bool vy) {
+                               return vy ? "L::srem(" + a[0] + ", " + a[1] + ")" : "(" + a[0] + " % " + a[1] + ")";
+                             },
+                             {in.w[2], in.w[3]});
       case OpUDiv:
         return componentwise(in, mask, Kind::U,
                              [](const std::vector<std::string>& a, bool vy) {
