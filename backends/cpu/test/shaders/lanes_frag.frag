@@ -18,6 +18,7 @@ void main() {
   const float fw = fwidth(vColor.z * vColor.w);
   const vec4 t = texture(tex, vUv);
   const vec4 tb = texture(tex, vUv * 0.37, 0.75);
+  const float ft = fwidth(t.x + tb.y);  // of lookups' results: helper lanes must have looked up too
   const vec4 derivs = vec4(dFdx(gl_FragCoord.x), dFdy(gl_FragCoord.y), fwidth(gl_FragCoord.x + 2.0 * gl_FragCoord.y),
                            gl_HelperInvocation ? 1.0 : 0.0);
   const uint h = (uint(p.x) * 73856093u) ^ (uint(p.y) * 19349663u);
@@ -34,7 +35,7 @@ void main() {
     s += sin(float(i) * 0.7 + vColor.x);
     if (s > 3.0) break;
   }
-  outColor = c + vec4(s, fw, float(vId), 0.0);
+  outColor = c + vec4(s, fw, float(vId), ft);
   outDerivs = derivs;
   marks[uint(p.y) * pc.width + uint(p.x)] = h | 1u;
   gl_FragDepth = vColor.w * 0.5 + float(h & 15u) / 64.0;
