@@ -61,9 +61,15 @@ using I64 = typename Types<N>::L;
 // Lane masks are what vector comparisons give: all ones (true) or zero per lane.
 template <int N>
 SQUALL_LANES_INLINE bool any(I32<N> m) {
-  for (int i = 0; i < N; ++i)
-    if (m[i]) return true;
-  return false;
+  if constexpr (N == 1) {
+    return m[0] != 0;
+  } else {  // an OR of 64-bit words (por, one test) where a loop over the lanes branched per lane
+    uint64_t w[N / 2];
+    std::memcpy(w, &m, sizeof w);
+    uint64_t a = 0;
+    for (int i = 0; i < N / 2; ++i) a |= w[i];
+    return a != 0;
+  }
 }
 template <int N>
 SQUALL_LANES_INLINE F32<N> asFloat(I32<N> v) {
@@ -83,6 +89,82 @@ SQUALL_LANES_INLINE F32<N> splat(float x) {
   for (int i = 0; i < N; ++i) r[i] = x;
   return r;
 }
+// Comparisons and selects in 16-byte pieces. GCC lowers a comparison or a `?:` of vectors wider
+// than the target's (the 32- and 64-byte lane vectors on baseline x86-64, SSE2) lane by lane in
+// scalar code (seen in the assembly: a comiss, seta and store per lane); in pieces of 4 lanes
+// each is one SSE instruction. The per-lane results are the same bits: IEEE comparisons are
+// exact, and a select by a mask of all-ones or zero lanes is bitwise.
+template <int N, class E, class T, class Fn>
+SQUALL_LANES_INLINE I32<N> compare4(T a, T b, Fn f) {
+  if constexpr (N <= 4) {
+    return f(a, b);
+  } else {
+    typedef E V4 __attribute__((vector_size(16)));
+    I32<N> r;
+    for (int k = 0; k < N / 4; ++k) {
+      V4 x, y;
+      std::memcpy(&x, reinterpret_cast<const char*>(&a) + 16 * k, 16);
+      std::memcpy(&y, reinterpret_cast<const char*>(&b) + 16 * k, 16);
+      const I32<4> m = f(x, y);
+      std::memcpy(reinterpret_cast<char*>(&r) + 16 * k, &m, 16);
+    }
+    return r;
+  }
+}
+#define SQUALL_LANES_COMPARE(name, T, E, op)                                            \
+  template <int N>                                                                      \
+  SQUALL_LANES_INLINE I32<N> name(T a, T b) {                                           \
+    return compare4<N, E>(a, b, [](auto x, auto y) { return x op y; });                 \
+  }
+SQUALL_LANES_COMPARE(lt, F32<N>, float, <)
+SQUALL_LANES_COMPARE(gt, F32<N>, float, >)
+SQUALL_LANES_COMPARE(le, F32<N>, float, <=)
+SQUALL_LANES_COMPARE(ge, F32<N>, float, >=)
+SQUALL_LANES_COMPARE(eq, F32<N>, float, ==)
+SQUALL_LANES_COMPARE(ne, F32<N>, float, !=)
+SQUALL_LANES_COMPARE(lt, I32<N>, int32_t, <)
+SQUALL_LANES_COMPARE(gt, I32<N>, int32_t, >)
+SQUALL_LANES_COMPARE(le, I32<N>, int32_t, <=)
+SQUALL_LANES_COMPARE(ge, I32<N>, int32_t, >=)
+SQUALL_LANES_COMPARE(eq, I32<N>, int32_t, ==)
+SQUALL_LANES_COMPARE(ne, I32<N>, int32_t, !=)
+SQUALL_LANES_COMPARE(lt, U32<N>, uint32_t, <)
+SQUALL_LANES_COMPARE(gt, U32<N>, uint32_t, >)
+SQUALL_LANES_COMPARE(le, U32<N>, uint32_t, <=)
+SQUALL_LANES_COMPARE(ge, U32<N>, uint32_t, >=)
+SQUALL_LANES_COMPARE(eq, U32<N>, uint32_t, ==)
+SQUALL_LANES_COMPARE(ne, U32<N>, uint32_t, !=)
+#undef SQUALL_LANES_COMPARE
+// m ? a : b per lane, for masks of all-ones or zero lanes (what comparisons give).
+template <int N, class T>
+SQUALL_LANES_INLINE T select(I32<N> m, T a, T b) {
+  return (T)(((I32<N>)a & m) | ((I32<N>)b & ~m));
+}
+// A function of 4 lanes over N lanes, 4 at a time (where N > 4): see compare4.
+template <int N, class Fn>
+SQUALL_LANES_INLINE F32<N> by4(F32<N> x, Fn f) {
+  F32<N> r;
+  for (int k = 0; k < N / 4; ++k) {
+    F32<4> p;
+    std::memcpy(&p, reinterpret_cast<const char*>(&x) + 16 * k, 16);
+    const F32<4> q = f(p);
+    std::memcpy(reinterpret_cast<char*>(&r) + 16 * k, &q, 16);
+  }
+  return r;
+}
+template <int N, class Fn>
+SQUALL_LANES_INLINE F32<N> by4(F32<N> x, F32<N> y, Fn f) {
+  F32<N> r;
+  for (int k = 0; k < N / 4; ++k) {
+    F32<4> p, q;
+    std::memcpy(&p, reinterpret_cast<const char*>(&x) + 16 * k, 16);
+    std::memcpy(&q, reinterpret_cast<const char*>(&y) + 16 * k, 16);
+    const F32<4> o = f(p, q);
+    std::memcpy(reinterpret_cast<char*>(&r) + 16 * k, &o, 16);
+  }
+  return r;
+}
+
 template <int N>
 SQUALL_LANES_INLINE F32<N> abs(F32<N> x) {
   return asFloat<N>(asInt<N>(x) & 0x7fffffff);
@@ -110,23 +192,31 @@ SQUALL_LANES_INLINE F32<N> scaleByPow2(F32<N> m, I32<N> n) {
 template <int N>
 SQUALL_LANES_INLINE void sinCos(F32<N> x, F32<N>& s, F32<N>& c) {
   using D = F64<N>;
-  D d = __builtin_convertvector(x, D);
-  const I64<N> inRange = (d < 1099511627776.0) & (d > -1099511627776.0);  // false for NaN
-  d = inRange ? d : D{};
+  // |x| < 2^40 tested in float (2^40 is a float; the same lanes as in double; false for NaN);
+  // the others reduced as 0 and replaced below.
+  const I32<N> inRange = lt<N>(x, splat<N>(1099511627776.0f)) & gt<N>(x, splat<N>(-1099511627776.0f));
+  const D d = __builtin_convertvector(select<N>(inRange, x, F32<N>{}), D);
   constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding and subtracting it rounds to integer
-  const D k = (d * 0.63661977236758134308 + kRound) - kRound;
+  const D t = d * 0.63661977236758134308 + kRound;
+  const D k = t - kRound;
   const F32<N> r =
       __builtin_convertvector(((d - k * 1.5703125) - k * 4.837512969970703125e-4) - k * 7.549789954891882e-08, F32<N>);
   const F32<N> r2 = r * r;
   const F32<N> ps = r + r * r2 * (-1.6666654611e-1f + r2 * (8.3321608736e-3f + r2 * -1.9515295891e-4f));
   const F32<N> pc =
       1.0f - 0.5f * r2 + r2 * r2 * (4.166664568298827e-2f + r2 * (-1.388731625493765e-3f + r2 * 2.443315711809948e-5f));
-  const I32<N> q = __builtin_convertvector(__builtin_convertvector(k, I64<N>) & 3, I32<N>);
-  s = (q & 1) != 0 ? pc : ps;
-  c = (q & 1) != 0 ? ps : pc;
-  s = (q & 2) != 0 ? -s : s;
-  c = ((q + 1) & 2) != 0 ? -c : c;
-  if (any<N>(__builtin_convertvector(~inRange, I32<N>))) [[unlikely]]
+  // The quadrant, k mod 4: t = 1.5 * 2^52 + k exactly (|k| < 2^51), whose mantissa's low word is
+  // k mod 2^32 in two's complement (as int64(k) & 3 for negative k too).
+  int32_t words[2 * N];
+  std::memcpy(words, &t, sizeof words);
+  I32<N> q;
+  for (int i = 0; i < N; ++i) q[i] = words[2 * i] & 3;
+  const I32<N> odd = ne<N>(q & 1, I32<N>{});
+  s = select<N>(odd, pc, ps);
+  c = select<N>(odd, ps, pc);
+  s = select<N>(ne<N>(q & 2, I32<N>{}), -s, s);
+  c = select<N>(ne<N>((q + 1) & 2, I32<N>{}), -c, c);
+  if (any<N>(~inRange)) [[unlikely]]
     for (int i = 0; i < N; ++i)
       if (!inRange[i]) {
         s[i] = std::sin(x[i]);
@@ -139,6 +229,7 @@ SQUALL_LANES_INLINE void sinCos(F32<N> x, F32<N>& s, F32<N>& c) {
 // degree 7 (first omitted term (ln2 / 2)^8 / 8! = 5.2e-9 relative), 2^n by exponent bits.
 template <int N>
 SQUALL_LANES_INLINE F32<N> exp2(F32<N> x) {
+  if constexpr (N > 4) return by4<N>(x, [](F32<4> p) { return exp2<4>(p); });  // see compare4
   const F32<N> xc = x < -152.0f ? splat<N>(-152.0f) : (x > 129.0f ? splat<N>(129.0f) : x);
   const F32<N> n = roundSmall<N>(xc);
   const F32<N> t = (xc - n) * 0.693147180559945309f;
@@ -160,6 +251,7 @@ SQUALL_LANES_INLINE F32<N> exp2(F32<N> x) {
 // (first omitted term 0.347^8 / 8! = 5.2e-9 relative).
 template <int N>
 SQUALL_LANES_INLINE F32<N> exp(F32<N> x) {
+  if constexpr (N > 4) return by4<N>(x, [](F32<4> p) { return exp<4>(p); });  // see compare4
   const F32<N> xc = x < -105.0f ? splat<N>(-105.0f) : (x > 89.0f ? splat<N>(89.0f) : x);
   const F32<N> n = roundSmall<N>(xc * 1.44269504088896341f);
   const F32<N> r = (xc - n * 0.693359375f) - n * -2.12194440e-4f;
@@ -208,12 +300,14 @@ SQUALL_LANES_INLINE F32<N> logSpecials(F32<N> x, F32<N> y) {
 }
 template <int N>
 SQUALL_LANES_INLINE F32<N> log2(F32<N> x) {
+  if constexpr (N > 4) return by4<N>(x, [](F32<4> p) { return log2<4>(p); });  // see compare4
   F32<N> e, lnm;
   logParts<N>(x, e, lnm);
   return logSpecials<N>(x, e + lnm * 1.44269504088896341f);
 }
 template <int N>
 SQUALL_LANES_INLINE F32<N> log(F32<N> x) {
+  if constexpr (N > 4) return by4<N>(x, [](F32<4> p) { return log<4>(p); });  // see compare4
   F32<N> e, lnm;
   logParts<N>(x, e, lnm);
   // e ln 2 with ln 2 split (Cephes' logf.c): e * 0.693359375 is exact.
@@ -242,6 +336,7 @@ SQUALL_LANES_INLINE F32<N> inversesqrt(F32<N> x) {
 // tan(3pi/8), pi/4 + atan((x-1)/(x+1)) above tan(pi/8)), then its minimax polynomial.
 template <int N>
 SQUALL_LANES_INLINE F32<N> atan(F32<N> x) {
+  if constexpr (N > 4) return by4<N>(x, [](F32<4> p) { return atan<4>(p); });  // see compare4
   const F32<N> ax = abs<N>(x);
   const auto big = ax > 2.414213562373095f, mid = ax > 0.4142135623730950f;
   const F32<N> y0 = big ? splat<N>(1.5707963267948966f) : (mid ? splat<N>(0.7853981633974483f) : F32<N>{});
@@ -258,6 +353,7 @@ SQUALL_LANES_INLINE F32<N> atan(F32<N> x) {
 // sign of y), or +-pi where x < 0.
 template <int N>
 SQUALL_LANES_INLINE F32<N> atan2(F32<N> y, F32<N> x) {
+  if constexpr (N > 4) return by4<N>(y, x, [](F32<4> p, F32<4> q) { return atan2<4>(p, q); });  // see compare4
   const F32<N> ax = abs<N>(x), ay = abs<N>(y);
   const auto swap = ay > ax;
   const F32<N> num = swap ? ax : ay, den = swap ? ay : ax;

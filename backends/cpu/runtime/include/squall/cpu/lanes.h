@@ -75,11 +75,24 @@ struct Ops {
   SQUALL_LANE_OP bool atB(bool x, int) { return x; }
   SQUALL_LANE_OP bool atB(M x, int l) { return x[l] != 0; }
 
-  // GCC's vector ?: (per lane; the mask's lanes are all ones or zero).
+  // c ? a : b per lane (the mask's lanes are all ones or zero), bitwise and in 16-byte pieces
+  // where GCC's vector ?: would go lane by lane (fastmath.h compare4).
   template <class T>
   SQUALL_LANE_OP T sel(M c, T a, T b) {
-    return c ? a : b;
+    return lanes::select<N>(c, a, b);
   }
+  // Comparisons (the emitter's, and the ones below): fastmath.h's, 4 lanes at a time.
+#define SQUALL_LANE_COMPARES(T)                                      \
+  SQUALL_LANE_OP M lt(T a, T b) { return lanes::lt<N>(a, b); }       \
+  SQUALL_LANE_OP M gt(T a, T b) { return lanes::gt<N>(a, b); }       \
+  SQUALL_LANE_OP M le(T a, T b) { return lanes::le<N>(a, b); }       \
+  SQUALL_LANE_OP M ge(T a, T b) { return lanes::ge<N>(a, b); }       \
+  SQUALL_LANE_OP M eq(T a, T b) { return lanes::eq<N>(a, b); }       \
+  SQUALL_LANE_OP M ne(T a, T b) { return lanes::ne<N>(a, b); }
+  SQUALL_LANE_COMPARES(F)
+  SQUALL_LANE_COMPARES(I)
+  SQUALL_LANE_COMPARES(U)
+#undef SQUALL_LANE_COMPARES
   // A varying bool's not (a uniform one is C++'s !).
   SQUALL_LANE_OP M lnot(M a) { return ~a; }
 
@@ -134,19 +147,19 @@ struct Ops {
   SQUALL_LANE_OP U shr(U a, U s) { return a >> s; }
 
   // -- GLSL.std.450 as GLM computes it (glm/detail/func_common.inl, func_geometric.inl) -------
-  SQUALL_LANE_OP F fmax(F x, F y) { return x < y ? y : x; }  // glm::max: (x < y) ? y : x
-  SQUALL_LANE_OP F fmin(F x, F y) { return y < x ? y : x; }  // glm::min: (y < x) ? y : x
-  SQUALL_LANE_OP I smax(I x, I y) { return x < y ? y : x; }
-  SQUALL_LANE_OP I smin(I x, I y) { return y < x ? y : x; }
-  SQUALL_LANE_OP U umax(U x, U y) { return x < y ? y : x; }
-  SQUALL_LANE_OP U umin(U x, U y) { return y < x ? y : x; }
+  SQUALL_LANE_OP F fmax(F x, F y) { return sel(lt(x, y), y, x); }  // glm::max: (x < y) ? y : x
+  SQUALL_LANE_OP F fmin(F x, F y) { return sel(lt(y, x), y, x); }  // glm::min: (y < x) ? y : x
+  SQUALL_LANE_OP I smax(I x, I y) { return sel(lt(x, y), y, x); }
+  SQUALL_LANE_OP I smin(I x, I y) { return sel(lt(y, x), y, x); }
+  SQUALL_LANE_OP U umax(U x, U y) { return sel(lt(x, y), y, x); }
+  SQUALL_LANE_OP U umin(U x, U y) { return sel(lt(y, x), y, x); }
   // glm::clamp: min(max(x, minVal), maxVal)
   SQUALL_LANE_OP F fclamp(F x, F lo, F hi) { return fmin(fmax(x, lo), hi); }
   SQUALL_LANE_OP I sclamp(I x, I lo, I hi) { return smin(smax(x, lo), hi); }
   SQUALL_LANE_OP U uclamp(U x, U lo, U hi) { return umin(umax(x, lo), hi); }
   // glm::abs for floats (compute_abs<T, true>): x >= 0 ? x : -x (keeps -0's sign, as GLM does)
-  SQUALL_LANE_OP F fabs(F x) { return x >= 0.0f ? x : -x; }
-  SQUALL_LANE_OP I sabs(I x) { return x >= 0 ? x : -x; }
+  SQUALL_LANE_OP F fabs(F x) { return sel(ge(x, F{}), x, -x); }
+  SQUALL_LANE_OP I sabs(I x) { return sel(ge(x, I{}), x, -x); }
   SQUALL_LANE_OP F floor(F x) {
     F r;
     for (int i = 0; i < N; ++i) r[i] = std::floor(x[i]);  // glm::floor is std::floor
@@ -165,7 +178,7 @@ struct Ops {
   SQUALL_LANE_OP F fract(F x) { return x - floor(x); }                    // glm: x - floor(x)
   SQUALL_LANE_OP F fmod(F a, F b) { return a - b * floor(a / b); }        // glm::mod (compute_mod)
   SQUALL_LANE_OP F mix(F x, F y, F a) { return x * (1.0f - a) + y * a; }  // compute_mix
-  SQUALL_LANE_OP F step(F edge, F x) { return x < edge ? splat<N>(0.0f) : splat<N>(1.0f); }
+  SQUALL_LANE_OP F step(F edge, F x) { return sel(lt(x, edge), splat<N>(0.0f), splat<N>(1.0f)); }
   SQUALL_LANE_OP F smoothstep(F e0, F e1, F x) {  // glm::smoothstep
     const F t = fclamp((x - e0) / (e1 - e0), splat<N>(0.0f), splat<N>(1.0f));
     return t * t * (3.0f - 2.0f * t);
