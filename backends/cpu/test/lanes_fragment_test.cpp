@@ -58,10 +58,10 @@ Frame draw(Device& d) {
       verts.push_back({{x * w, y * w, z * w, w}, {u(rng), u(rng), u(rng), 0.25f + u(rng)}});
     }
   }
-  Buffer vb = d.createBuffer({.size = verts.size() * sizeof(V), .usage = kBufferVertex, .name = "lanesf.vb"},
-                             bytesOf(verts));
-  Texture tex = d.createTexture({.format = Format::RGBA8Unorm, .width = 32, .height = 32, .mips = 6,
-                                 .name = "lanesf.tex"});
+  Buffer vb =
+      d.createBuffer({.size = verts.size() * sizeof(V), .usage = kBufferVertex, .name = "lanesf.vb"}, bytesOf(verts));
+  Texture tex =
+      d.createTexture({.format = Format::RGBA8Unorm, .width = 32, .height = 32, .mips = 6, .name = "lanesf.tex"});
   for (uint32_t m = 0; m < 6; ++m) {
     const uint32_t s = 32u >> m;
     std::vector<uint8_t> texels(size_t(s) * s * 4);
@@ -77,8 +77,8 @@ Frame draw(Device& d) {
   Texture depth = d.createTexture(
       {.format = Format::D32F, .width = kW, .height = kH, .usage = kTextureRenderTarget, .name = "lanesf.depth"});
   std::vector<uint32_t> sentinel(kW * kH, kSentinel);
-  Buffer marks = d.createBuffer({.size = kW * kH * 4, .usage = kBufferStorage, .name = "lanesf.marks"},
-                                bytesOf(sentinel));
+  Buffer marks =
+      d.createBuffer({.size = kW * kH * 4, .usage = kBufferStorage, .name = "lanesf.marks"}, bytesOf(sentinel));
   const auto& vs = laneShader("lanes_frag.vert");
   const auto& fs = laneShader("lanes_frag.frag");
   Pipeline p = d.createPipeline(GraphicsPipelineDesc{
@@ -91,10 +91,10 @@ Frame draw(Device& d) {
       .depth = {.format = Format::D32F, .test = true, .write = true, .compare = CompareOp::LessEqual},
       .name = "lanesf"});
   CommandList cmd = d.commands("lanesf");
-  cmd.beginRenderPass({.name = "lanesf",
-                       .colors = {{.texture = color, .clear = {-1, -1, -1, -1}},
-                                  {.texture = derivs, .clear = {0, 0, 0, kClearW}}},
-                       .depth = {.texture = depth, .clear = 1.0f}});
+  cmd.beginRenderPass(
+      {.name = "lanesf",
+       .colors = {{.texture = color, .clear = {-1, -1, -1, -1}}, {.texture = derivs, .clear = {0, 0, 0, kClearW}}},
+       .depth = {.texture = depth, .clear = 1.0f}});
   cmd.setPipeline(p);
   cmd.setVertexBuffer(0, vb);
   cmd.bindTexture("tex", tex, trilinear);
@@ -154,7 +154,8 @@ TEST(CpuFragmentLanes, QuadsMatchTheScalarPathBitForBit) {
         wrong = "mark at (" + std::to_string(x) + ", " + std::to_string(y) + ")";
       if (in && (x & 1) == 0 && (y & 1) == 0 && x + 1 < kW && y + 1 < kH) {
         int n = 0;
-        for (uint32_t k = 0; k < 4; ++k) n += wasWritten(x + (k & 1), y + (k >> 1)) || (pixelHash(x + (k & 1), y + (k >> 1)) & 7u) == 0;
+        for (uint32_t k = 0; k < 4; ++k)
+          n += wasWritten(x + (k & 1), y + (k >> 1)) || (pixelHash(x + (k & 1), y + (k >> 1)) & 7u) == 0;
         partialQuads += n < 4;
       }
     }
