@@ -10,7 +10,7 @@ namespace squall::cpu::detail {
 
 namespace {
 
-inline int wrap(int i, int size, rhi::AddressMode mode) {
+inline __attribute__((always_inline)) int wrap(int i, int size, rhi::AddressMode mode) {
   switch (mode) {
     case rhi::AddressMode::Repeat: {
       const int r = i % size;
@@ -228,8 +228,9 @@ void sampleFloatLanes(const TextureBinding& b, const float* x, const float* y, c
           const std::byte* r0 = t.texel(m, b.baseLayer, 0, uint32_t(y0));
           const std::byte* r1 = t.texel(m, b.baseLayer, 0, uint32_t(y1));
           const size_t c0 = size_t(x0) * t.texelBytes, c1 = size_t(x1) * t.texelBytes;
-          const glm::vec4 t00 = lookup.fetch(r0 + c0), t01 = lookup.fetch(r0 + c1);
-          const glm::vec4 t10 = lookup.fetch(r1 + c0), t11 = lookup.fetch(r1 + c1);
+          // the decoder itself: Lookup::fetch's, without its depth compare (this lookup has none)
+          const glm::vec4 t00 = lookup.load(r0 + c0), t01 = lookup.load(r0 + c1);
+          const glm::vec4 t10 = lookup.load(r1 + c0), t11 = lookup.load(r1 + c1);
           for (int c = 0; c < 4; ++c) {
             q[0][c][i] = t00[c];
             q[1][c][i] = t01[c];
