@@ -241,7 +241,8 @@ struct TileRasterizer::LaneQuads {
   template <int N>
   void run(LaneBatch<N>& lb) {
     auto& B = *lb.b;
-    std::memset(static_cast<void*>(B.out), 0, sizeof B.out);  // as the scalar struct's outputs start
+    // The outputs the targets read start zeroed, as the scalar struct's (the others are never read).
+    for (const TargetOp& op : d.resolved.targets) std::memset(static_cast<void*>(B.out[op.location]), 0, sizeof B.out[0]);
     for (int l = 0; l < N; ++l) {
       if (uint32_t(l) < count) {
         fill(B, l, pending[l]);
