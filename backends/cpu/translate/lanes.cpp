@@ -1,4 +1,6 @@
-// The lane emitter: a compute module as C++ that runs N invocations (8 or 16) at once, written
+// The lane emitter: a compute or fragment module as C++ that runs N invocations (8 or 16) at once
+// (a fragment batch: N / 4 2x2 quads, lanes 4q..4q+3 quad q's pixels; raster/rasterization.cpp
+// LaneQuads fills it and writes its samples), written
 // straight from SPIR-V's structured control flow (not through SPIRV-Cross, whose emission forwards
 // expressions as strings and writes branches as C++ control flow where lanes need masks).
 //
@@ -24,7 +26,14 @@
 //    lane by lane over the mask's lanes, through the scalar runtime's own functions, so that each
 //    lane computes the scalar translation's bits.
 //
-// Anything else (barrier(), atomics, shared memory, derivatives, other stages, switch, function
+// Fragment shaders: every input is varying (lanes.h FragmentBatch: gl_FragCoord, gl_FrontFacing,
+// gl_HelperInvocation, location inputs); outputs and gl_FragDepth are stored under the mask;
+// derivatives are shuffles within each quad (Ops::dfdx/dfdy, the scalar quadExchange's
+// differences), texture()'s implicit level comes from them through the runtime's gradientLod;
+// discard clears the lanes from `alive` and sets them in B.discarded; storage stores skip helper
+// lanes (the scalar translation's gl_HelperInvocation guard).
+//
+// Anything else (barrier(), atomics, shared memory, vertex and geometry stages, switch, function
 // variables left after SSA, unhandled opcodes ...) gives no lane code: the module runs scalar
 // only, never half, and the reason is recorded in the module (ShaderModule::scalarReason).
 #include "lanes.h"
