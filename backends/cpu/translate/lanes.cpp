@@ -1096,10 +1096,16 @@ class Emitter {
   }
   void compare(const Inst& in, const std::string& mask, Kind k, const std::string& o, bool negate = false) {
     // varying: lanes.h's comparisons (4 lanes at a time; GCC's vector operators go lane by lane)
-    const std::string f = o == "==" ? "eq" : o == "!=" ? "ne" : o == "<" ? "lt" : o == ">" ? "gt" : o == "<=" ? "le" : "ge";
+    const std::string f = o == "=="   ? "eq"
+                          : o == "!=" ? "ne"
+                          : o == "<"  ? "lt"
+                          : o == ">"  ? "gt"
+                          : o == "<=" ? "le"
+                                      : "ge";
     componentwise(in, mask, k,
                   [&](const std::vector<std::string>& a, bool vy) {
-                    std::string e = vy ? "L::" + f + "(" + a[0] + ", " + a[1] + ")" : "(" + a[0] + " " + o + " " + a[1] + ")";
+                    std::string e =
+                        vy ? "L::" + f + "(" + a[0] + ", " + a[1] + ")" : "(" + a[0] + " " + o + " " + a[1] + ")";
                     if (negate) e = vy ? "(~" + e + ")" : "(!" + e + ")";
                     return e;
                   },

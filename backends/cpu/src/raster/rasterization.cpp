@@ -242,7 +242,8 @@ struct TileRasterizer::LaneQuads {
   void run(LaneBatch<N>& lb) {
     auto& B = *lb.b;
     // The outputs the targets read start zeroed, as the scalar struct's (the others are never read).
-    for (const TargetOp& op : d.resolved.targets) std::memset(static_cast<void*>(B.out[op.location]), 0, sizeof B.out[0]);
+    for (const TargetOp& op : d.resolved.targets)
+      std::memset(static_cast<void*>(B.out[op.location]), 0, sizeof B.out[0]);
     for (int l = 0; l < N; ++l) {
       if (uint32_t(l) < count) {
         fill(B, l, pending[l]);
