@@ -174,6 +174,20 @@ TEST(CpuFragmentLanes, QuadsMatchTheScalarPathBitForBit) {
   }
 }
 
+// SQUALL_CPU_LANES=4 is an error at the draw naming the variable (the rasterizer reads it per
+// tile, on the workers), not a crash.
+TEST(CpuFragmentLanes, ABadLaneWidthIsAnErrorAtTheDraw) {
+  Lanes l(4);
+  auto d = test::validatedDevice("cpu");
+  std::string what;
+  try {
+    draw(*d);
+  } catch (const std::exception& e) {
+    what = e.what();
+  }
+  EXPECT_NE(what.find("SQUALL_CPU_LANES='4'"), std::string::npos) << what;
+}
+
 // The same frame on 1 and 3 threads with lanes on: tiles in parallel, the same bits.
 TEST(CpuFragmentLanes, QuadsAreTheSameForAnyThreadCount) {
   Lanes l(16);
