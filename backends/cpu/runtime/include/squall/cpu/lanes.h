@@ -75,11 +75,24 @@ struct Ops {
   SQUALL_LANE_OP bool atB(bool x, int) { return x; }
   SQUALL_LANE_OP bool atB(M x, int l) { return x[l] != 0; }
 
-  // GCC's vector ?: (per lane; the mask's lanes are all ones or zero).
+  // c ? a : b per lane (the mask's lanes are all ones or zero), bitwise and in 16-byte pieces
+  // where GCC's vector ?: would go lane by lane (fastmath.h compare4).
   template <class T>
   SQUALL_LANE_OP T sel(M c, T a, T b) {
-    return c ? a : b;
+    return lanes::select<N>(c, a, b);
   }
+  // Comparisons (the emitter's, and the ones below): fastmath.h's, 4 lanes at a time.
+#define SQUALL_LANE_COMPARES(T)                                      \
+  SQUALL_LANE_OP M lt(T a, T b) { return lanes::lt<N>(a, b); }       \
+  SQUALL_LANE_OP M gt(T a, T b) { return lanes::gt<N>(a, b); }       \
+  SQUALL_LANE_OP M le(T a, T b) { return lanes::le<N>(a, b); }       \
+  SQUALL_LANE_OP M ge(T a, T b) { return lanes::ge<N>(a, b); }       \
+  SQUALL_LANE_OP M eq(T a, T b) { return lanes::eq<N>(a, b); }       \
+  SQUALL_LANE_OP M ne(T a, T b) { return lanes::ne<N>(a, b); }
+  SQUALL_LANE_COMPARES(F)
+  SQUALL_LANE_COMPARES(I)
+  SQUALL_LANE_COMPARES(U)
+#undef SQUALL_LANE_COMPARES
   // A varying bool's not (a uniform one is C++'s !).
   SQUALL_LANE_OP M lnot(M a) { return ~a; }
 
@@ -134,19 +147,19 @@ struct Ops {
   SQUALL_LANE_OP U shr(U a, U s) { return a >> s; }
 
   // -- GLSL.std.450 as GLM computes it (glm/detail/func_common.inl, func_geometric.inl) -------
-  SQUALL_LANE_OP F fmax(F x, F y) { return x < y ? y : x; }  // glm::max: (x < y) ? y : x
-  SQUALL_LANE_OP F fmin(F x, F y) { return y < x ? y : x; }  // glm::min: (y < x) ? y : x
-  SQUALL_LANE_OP I smax(I x, I y) { return x < y ? y : x; }
-  SQUALL_LANE_OP I smin(I x, I y) { return y < x ? y : x; }
-  SQUALL_LANE_OP U umax(U x, U y) { return x < y ? y : x; }
-  SQUALL_LANE_OP U umin(U x, U y) { return y < x ? y : x; }
+  SQUALL_LANE_OP F fmax(F x, F y) { return sel(lt(x, y), y, x); }  // glm::max: (x < y) ? y : x
+  SQUALL_LANE_OP F fmin(F x, F y) { return sel(lt(y, x), y, x); }  // glm::min: (y < x) ? y : x
+  SQUALL_LANE_OP I smax(I x, I y) { return sel(lt(x, y), y, x); }
+  SQUALL_LANE_OP I smin(I x, I y) { return sel(lt(y, x), y, x); }
+  SQUALL_LANE_OP U umax(U x, U y) { return sel(lt(x, y), y, x); }
+  SQUALL_LANE_OP U umin(U x, U y) { return sel(lt(y, x), y, x); }
   // glm::clamp: min(max(x, minVal), maxVal)
   SQUALL_LANE_OP F fclamp(F x, F lo, F hi) { return fmin(fmax(x, lo), hi); }
   SQUALL_LANE_OP I sclamp(I x, I lo, I hi) { return smin(smax(x, lo), hi); }
   SQUALL_LANE_OP U uclamp(U x, U lo, U hi) { return umin(umax(x, lo), hi); }
   // glm::abs for floats (compute_abs<T, true>): x >= 0 ? x : -x (keeps -0's sign, as GLM does)
-  SQUALL_LANE_OP F fabs(F x) { return x >= 0.0f ? x : -x; }
-  SQUALL_LANE_OP I sabs(I x) { return x >= 0 ? x : -x; }
+  SQUALL_LANE_OP F fabs(F x) { return sel(ge(x, F{}), x, -x); }
+  SQUALL_LANE_OP I sabs(I x) { return sel(ge(x, I{}), x, -x); }
   SQUALL_LANE_OP F floor(F x) {
     F r;
     for (int i = 0; i < N; ++i) r[i] = std::floor(x[i]);  // glm::floor is std::floor
@@ -165,7 +178,7 @@ struct Ops {
   SQUALL_LANE_OP F fract(F x) { return x - floor(x); }                    // glm: x - floor(x)
   SQUALL_LANE_OP F fmod(F a, F b) { return a - b * floor(a / b); }        // glm::mod (compute_mod)
   SQUALL_LANE_OP F mix(F x, F y, F a) { return x * (1.0f - a) + y * a; }  // compute_mix
-  SQUALL_LANE_OP F step(F edge, F x) { return x < edge ? splat<N>(0.0f) : splat<N>(1.0f); }
+  SQUALL_LANE_OP F step(F edge, F x) { return sel(lt(x, edge), splat<N>(0.0f), splat<N>(1.0f)); }
   SQUALL_LANE_OP F smoothstep(F e0, F e1, F x) {  // glm::smoothstep
     const F t = fclamp((x - e0) / (e1 - e0), splat<N>(0.0f), splat<N>(1.0f));
     return t * t * (3.0f - 2.0f * t);
@@ -189,6 +202,59 @@ struct Ops {
   SQUALL_LANE_OP F pow(F x, F y) { return lanes::pow<N>(x, y); }
   SQUALL_LANE_OP F atan(F x) { return lanes::atan<N>(x); }
   SQUALL_LANE_OP F atan2(F y, F x) { return lanes::atan2<N>(y, x); }
+
+  // -- derivatives across each 2x2 quad of a fragment batch (lanes 4q..4q+3: top-left,
+  // top-right, bottom-left, bottom-right), as FragmentInvocation::dFdx/dFdy compute them
+  // (shader.h): dFdx = v[row | 1] - v[row] (row = lane & 2), dFdy = v[2 | col] - v[col] (col =
+  // lane & 1); fine and coarse alike, as there. fwidth = abs(dFdx) + abs(dFdy) (glm::abs).
+  SQUALL_LANE_OP F dfdx(F v) {
+    I hi, lo;
+    for (int i = 0; i < N; ++i) {
+      hi[i] = (i & ~3) | (i & 2) | 1;
+      lo[i] = (i & ~3) | (i & 2);
+    }
+    return __builtin_shuffle(v, hi) - __builtin_shuffle(v, lo);
+  }
+  SQUALL_LANE_OP F dfdy(F v) {
+    I hi, lo;
+    for (int i = 0; i < N; ++i) {
+      hi[i] = (i & ~3) | 2 | (i & 1);
+      lo[i] = (i & ~3) | (i & 1);
+    }
+    return __builtin_shuffle(v, hi) - __builtin_shuffle(v, lo);
+  }
+  SQUALL_LANE_OP F fwidth(F v) { return fabs(dfdx(v)) + fabs(dfdy(v)); }
+};
+
+// fwidth of a uniform value: four equal lanes' abs(x - x) + abs(x - x), as the scalar path.
+inline float uniformFwidth(float x) {
+  const float d = x - x;
+  const float a = d >= 0.0f ? d : -d;  // glm::abs
+  return a + a;
+}
+
+// A batch of N / 4 fragment quads of one primitive in one tile, as the rasterizer's quad loop
+// would shade them one after the other (raster/rasterization.cpp): per lane, its built-ins and
+// its interpolated inputs (the bits the scalar path's fillInputs gives), in; its outputs,
+// gl_FragDepth and whether it discarded, out.
+template <int N>
+struct FragmentBatch {
+  using F = F32<N>;
+  using M = I32<N>;
+  static constexpr int kInputs = 16;   // locations (raster::kMaxVaryings)
+  static constexpr int kOutputs = 8;   // colour outputs (locations)
+  F fragCoord[4];
+  M front;     // gl_FrontFacing
+  M helper;    // gl_HelperInvocation: outside the primitive, run for derivatives only
+  M live;      // the lanes to run (a partial batch's tail and, without derivatives, helpers out)
+  F in[kInputs][4];    // each input location's four 32-bit words (integers as their bits)
+  F out[kOutputs][4];  // each output location's (zero unless written, as the scalar struct's)
+  F depth;             // gl_FragDepth: the interpolated depth unless the shader writes it
+  M discarded;         // set where the lane executed discard
+  int32_t x[N], y[N];
+  // Names lane l's invocation in diagnostics, and whether it is a helper (its stores and
+  // atomics have no effect), as the scalar path's setInvocation per lane.
+  void at(int l) const { setInvocation("fragment", glm::ivec3(x[l], y[l], 0), helper[l] != 0); }
 };
 
 // textureLod(s, coord, lod) for the lanes of `mask`, lod uniform, not a cube: lane l's
