@@ -39,8 +39,9 @@ TEST(VulkanHostHeap, OnlyLlvmpipeAndNeverAgainstTheUsersChoice) {
 #endif
 }
 
-// Minor page faults of the calling thread (getrusage(2), RUSAGE_THREAD).
-long threadMinorFaults() {
+// Minor page faults of the calling thread (getrusage(2), RUSAGE_THREAD); unused where the test
+// skips (the sanitizers' builds).
+[[maybe_unused]] long threadMinorFaults() {
   rusage u{};
   getrusage(RUSAGE_THREAD, &u);
   return u.ru_minflt;
