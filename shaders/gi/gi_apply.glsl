@@ -44,27 +44,35 @@ vec2 layerUv(vec2 p, float layer) {
   float row = clamp(p.y * gi.layers.z, 0.5, gi.layers.z - 0.5);
   return vec2(p.x, (row + layer * gi.layers.z) / (gi.layers.z * gi.layers.x));
 }
+vec4 atA(sampler2D t) { return textureLod(t, uvA, 0.0); }
 vec4 at(sampler2D t) {
 #ifdef GI_LAYERED
-  return mix(textureLod(t, uvA, 0.0), textureLod(t, uvB, 0.0), blendB);
+  return mix(atA(t), textureLod(t, uvB, 0.0), blendB);
 #else
-  return textureLod(t, uvA, 0.0);
+  return atA(t);
 #endif
 }
 // Filtered presence and presence x height (gi_denormalize's last targets); `last` is the target
 // that holds the presence (its other channels are values the basis needs: the cube's B of
-// directions 4-5, SH L2's coefficient 8).
-vec2 presenceAt(out vec4 last) {
+// directions 4-5, SH L2's coefficient 8); of layer A alone (`blended` false: before the layers
+// around the pixel are known, one lookup instead of a blend of a texel with itself) or blended.
+vec2 presenceAt(out vec4 last, bool blended) {
+#ifdef GI_LAYERED
+#define GI_PRESENCE_AT(t) (blended ? at(t) : atA(t))  // a constant after inlining: one side compiled
+#else
+#define GI_PRESENCE_AT(t) atA(t)
+#endif
 #if GI_DIRECTIONS == 9
-  last = at(giValues6);
-  return vec2(last.w, at(giValues7).x);
+  last = GI_PRESENCE_AT(giValues6);
+  return vec2(last.w, GI_PRESENCE_AT(giValues7).x);
 #elif GI_DIRECTIONS == 6
-  last = at(giValues4);
+  last = GI_PRESENCE_AT(giValues4);
   return last.zw;
 #else
-  last = at(giValues3);
+  last = GI_PRESENCE_AT(giValues3);
   return last.zw;
 #endif
+#undef GI_PRESENCE_AT
 }
 
 void main() {
@@ -77,9 +85,9 @@ void main() {
   // Probe (i, j) stands at the centre of cell (i, j): the texel centre (i + 0.5) / side.
   vec2 p = (world.xz - gi.window.xz) * gi.window.y / gi.window.w;
   if (p.x < 0.0 || p.y < 0.0 || p.x > 1.0 || p.y > 1.0) return;  // outside the resident window
-  uvA = uvB = layerUv(p, 0.0);
+  uvA = layerUv(p, 0.0);
   vec4 last;
-  vec2 presence = presenceAt(last);
+  vec2 presence = presenceAt(last, false);
   if (presence.x < 1e-4) return;  // far from every probe: the sky ambient alone
 #ifdef GI_LAYERED
   {
@@ -90,7 +98,7 @@ void main() {
     uvA = layerUv(p, l0);
     uvB = layerUv(p, l0 + 1.0);
     blendB = t - l0;
-    presence = presenceAt(last);
+    presence = presenceAt(last, true);
     if (presence.x < 1e-4) return;
   }
 #endif
