@@ -12,25 +12,20 @@
 #include <squall/shaders.h>
 #include <squall/test/device.h>
 
+#include "lanes_test_support.h"
+
 #include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
 #include <vector>
 
-SQUALL_DECLARE_SHADER_LIBRARY(squall_cpu_lane_shaders)
 
 namespace squall::rhi {
 namespace {
 
-struct Lanes {
-  explicit Lanes(uint32_t n) { setenv("SQUALL_CPU_LANES", std::to_string(n).c_str(), 1); }
-  ~Lanes() { unsetenv("SQUALL_CPU_LANES"); }
-};
-
-const shaders::Embedded& laneShader(const char* name) {
-  return shaders::find(shaders::squall_cpu_lane_shaders(), name);
-}
+using lanes_test::Lanes;
+using lanes_test::laneShader;
 
 constexpr uint32_t kW = 61, kH = 37;  // two tiles by two, the right and bottom ones partial
 constexpr uint32_t kSentinel = 0xdeadbeefu;

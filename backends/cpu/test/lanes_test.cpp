@@ -11,6 +11,8 @@
 #include <squall/shaders.h>
 #include <squall/test/device.h>
 
+#include "lanes_test_support.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -19,21 +21,13 @@
 #include <string>
 #include <vector>
 
-SQUALL_DECLARE_SHADER_LIBRARY(squall_cpu_lane_shaders)
 SQUALL_DECLARE_SHADER_LIBRARY(squall_conformance_shaders)
 
 namespace squall::rhi {
 namespace {
 
-// SQUALL_CPU_LANES for the scope (read by every dispatch; set between submissions only).
-struct Lanes {
-  explicit Lanes(uint32_t n) { setenv("SQUALL_CPU_LANES", std::to_string(n).c_str(), 1); }
-  ~Lanes() { unsetenv("SQUALL_CPU_LANES"); }
-};
-
-const shaders::Embedded& laneShader(const char* name) {
-  return shaders::find(shaders::squall_cpu_lane_shaders(), name);
-}
+using lanes_test::Lanes;
+using lanes_test::laneShader;
 const cpu::ShaderModule* moduleOf(const shaders::Embedded& e) { return cpu::findModule(e.words, e.wordCount); }
 
 // The benchmark's SAO compute pass on a 61 x 37 depth texture (8 x 8 workgroups: the right and
