@@ -115,6 +115,8 @@ json probePoint(rhi::Device& device, const techniques::Scene& scene, const techn
   const techniques::SunSky noon = techniques::sunSky(12, scene.latitudeDegrees, scene.dayOfYear);
   std::vector<double> e;
   size_t beyond = 0;
+  std::vector<std::vector<float>> axisWeights;  // the basis's weights for each axis normal (sky points)
+  for (const glm::vec3& n : kAxes) axisWeights.push_back(gi::basisWeights(f.basis, n));
   const auto compare = [&](double got, double want) {
     e.push_back(std::abs(got - want) / t.mean);
     beyond += e.back() > 0.05;
@@ -123,7 +125,7 @@ json probePoint(rhi::Device& device, const techniques::Scene& scene, const techn
     if (std::isnan(f.layout.probeY[t.cells[i]])) continue;  // left out: inside geometry
     if (t.sky) {
       for (size_t n = 0; n < kAxes.size(); ++n) {
-        const std::vector<float> w = gi::basisWeights(f.basis, kAxes[n]);
+        const std::vector<float>& w = axisWeights[n];
         double got = 0;
         for (uint32_t c = 0; c < 3; ++c) {
           if (dome) {  // lighting.frag: pi skyAmbient (v + 0.2 (1 - v) albedo), v = (1 + n.y) / 2
