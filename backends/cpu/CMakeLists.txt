@@ -82,7 +82,7 @@ if(SQUALL_TESTS)
   include(GoogleTest)
   # The lane path's test shaders (test/lanes_test.cpp); sao_common.glsl is the benchmark's.
   squall_add_shader_library(squall_cpu_lane_shaders SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/test/shaders
-                            SOURCES lanes_sao.comp lanes_divergent.comp lanes_barrier.comp lanes_frag.vert lanes_frag.frag
+                            SOURCES lanes_sao.comp lanes_divergent.comp lanes_barrier.comp lanes_frag.vert lanes_frag.frag lanes_locals.frag
                             INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/tests/bench/shaders)
   add_executable(squall_cpu_tests test/cpu_backend_test.cpp test/images_header_test.cpp test/fastmath_test.cpp
                  test/jit_test.cpp test/lines_points_test.cpp test/stores_test.cpp test/lanes_test.cpp

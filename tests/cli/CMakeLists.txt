@@ -79,6 +79,14 @@ if(SQUALL_CPU)
   squall_cli_test(render_cpu_rain_frames zero "cpu-rain.png: scene \"harbour town\".*, 2 frames"
                   ARGS render --backend cpu --size 96x54 --rain 1 --frames 2 --set shadow.size=512 --out ${out}/cpu-rain.png)
   set_tests_properties(cli.render_cpu_frame cli.render_cpu_rain_frames PROPERTIES LABELS "cli;cpu")
+  # The whole next-gen frame with rain (gbuffer, wet surfaces and ripples, shadows, SAO and its
+  # temporal pass, world AO, lighting, SSR, fog, tone mapping: the technique passes the lane
+  # emitter takes) on the scalar path and 8 and 16 lanes wide: the same bits (linear EXR).
+  add_test(NAME cpu.frame_lanes_match_scalar
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:squall>;render;--backend;cpu;--size;96x54;--rain;1;--frames;2;--set;shadow.size=512;--out"
+                   -DOUT=${out} -DNAME=cpu-lanes "-DRUNS=SQUALL_CPU_LANES=1;SQUALL_CPU_LANES=8;SQUALL_CPU_LANES=16"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/same_frames.cmake)
+  set_tests_properties(cpu.frame_lanes_match_scalar PROPERTIES LABELS "cli;cpu")
 endif()
 if(SQUALL_VULKAN)
   squall_cli_test(bench_rain_draw zero "vulkan +9000 +[0-9.]+ +[0-9.]+ +[0-9.]+"

@@ -293,7 +293,9 @@ class Emitter {
         case OpVariable: {
           const StorageClass sc = StorageClass(in.w[2]);
           if (cur) {
-            localVars_.insert(in.w[1]);  // left after SSA: refused where used
+            // left after SSA (an array or a vector indexed at run time, a variable the rewrite
+            // kept): lane storage of its own (emitLocalLoad / emitLocalStore)
+            locals_[in.w[1]] = Local{types_.at(in.w[0]).elem, in.w.size() > 3 ? in.w[3] : 0u};
           } else {
             globals_[in.w[1]] = {in.w[0], sc};
           }
@@ -556,6 +558,7 @@ class Emitter {
   StorageClass storageOf(uint32_t ptr) const {
     auto it = ptrs_.find(ptr);
     if (it == ptrs_.end()) return StorageClassMax;
+    if (locals_.count(it->second.root)) return StorageClassFunction;
     return globals_.at(it->second.root).second;
   }
   bool isBufferBlock(uint32_t root) const {
@@ -566,14 +569,17 @@ class Emitter {
   void uniformity() {
     // Values and pointers first (one pass: SSA, dominators before uses but for phis).
     for (auto& g : globals_) ptrs_[g.first] = Ptr{g.first, {}};
+    for (auto& [id, l] : locals_) {
+      ptrs_[id] = Ptr{id, {}};
+      slotCount(l.type);  // refuses what lane storage does not hold
+    }
     for (auto& b : blocks_) {
       for (auto& in : b.phis) values_[in.w[1]] = {kindOf(in.w[0]), flatCount(in.w[0]), in.w[0], b.label};
       for (auto& in : b.body) {
         if (in.op == OpAccessChain || in.op == OpInBoundsAccessChain) {
           auto it = ptrs_.find(in.w[2]);
           if (it == ptrs_.end())
-            no(localVars_.count(in.w[2]) ? "a function variable left after SSA (arrays, structs)"
-                                         : "an access chain on a non-global pointer");
+            no("an access chain on a pointer that is not a variable's");
           Ptr p = it->second;
           p.indices.insert(p.indices.end(), in.w.begin() + 3, in.w.end());
           ptrs_[in.w[1]] = p;
@@ -605,6 +611,13 @@ class Emitter {
         values_[in.w[1]] = {kindOf(in.w[0]), n, in.w[0], b.label};
       }
     }
+    // Constant tables: initialised function variables never stored to (glslang's `indexable`
+    // for a constant array indexed at run time).
+    for (auto& [id, l] : locals_) l.table = l.init != 0;
+    for (auto& b : blocks_)
+      for (auto& in : b.body)
+        if (in.op == OpStore && ptrs_.count(in.w[0]) && locals_.count(ptrs_.at(in.w[0]).root))
+          locals_.at(ptrs_.at(in.w[0]).root).table = false;
     // Uses (the block each id is read in; a phi reads its value at the end of the predecessor).
     std::unordered_map<uint32_t, std::vector<size_t>> uses;
     for (size_t bi = 0; bi < blocks_.size(); ++bi) {
@@ -662,9 +675,14 @@ class Emitter {
           bool v = false;
           if (in.op == OpLoad) {
             const uint32_t root = ptrs_.count(in.w[2]) ? ptrs_.at(in.w[2]).root : 0;
-            if (!root) no("a load through a function variable left after SSA");
-            const StorageClass sc = globals_.at(root).second;
-            if (sc == StorageClassInput && fragment_) {
+            if (!root) no("a load through a pointer that is not a variable's");
+            const StorageClass sc = locals_.count(root) ? StorageClassFunction : globals_.at(root).second;
+            if (sc == StorageClassFunction) {
+              // lane storage: what each lane stored (varying, without tracking which stores were
+              // uniform: correct, at the price of a uniform value kept per lane); a constant
+              // table's element: varying where the index is
+              v = locals_.at(root).table ? var(in.w[2]) : true;
+            } else if (sc == StorageClassInput && fragment_) {
               // every fragment input differs between lanes (built-ins and locations alike)
               const BuiltIn bi2 = builtinOf(root);
               if (bi2 != BuiltInMax && bi2 != BuiltInFragCoord && bi2 != BuiltInFrontFacing &&
@@ -1409,16 +1427,29 @@ class Emitter {
       case OpFwidthCoarse:
         return derivative(in, mask, "fwidth");
       case OpImageSampleImplicitLod:
+      case OpImageSampleDrefImplicitLod:
         if (!fragment_) no(opName(in.op));
         return emitImage(in, mask);
       case OpImageFetch:
       case OpImageSampleExplicitLod:
+      case OpImageSampleDrefExplicitLod:
       case OpImageRead:
       case OpImageQuerySizeLod:
       case OpImageQuerySize:
         return emitImage(in, mask);
       case OpImageWrite:
         return emitImageWrite(in, mask);
+      case OpMatrixTimesVector:
+      case OpVectorTimesMatrix:
+        return matrixProduct(in, mask);
+      case OpIsNan:  // std::isnan (glm::isnan's); x != x per lane, the same without -ffast-math
+      case OpIsInf:  // std::isinf: |x| == infinity
+        return componentwise(in, mask, Kind::F,
+                             [&](const std::vector<std::string>& a, bool vy) {
+                               if (in.op == OpIsNan) return vy ? "L::ne(" + a[0] + ", " + a[0] + ")" : "std::isnan(" + a[0] + ")";
+                               return vy ? "L::eq(L::fabs(" + a[0] + "), L::bcF(INFINITY))" : "std::isinf(" + a[0] + ")";
+                             },
+                             {in.w[2]});
       case OpControlBarrier:
         no("barrier() (OpControlBarrier)");
       case OpMemoryBarrier:
@@ -1442,6 +1473,34 @@ class Emitter {
                   {in.w[2]});
   }
 
+  // M * v and v * M of square matrices, summed as GLM's operator* (glm/detail/type_mat2x2.inl,
+  // type_mat3x3.inl, type_mat4x4.inl, the versions this build's scalar translation compiles
+  // against): M * v row r = m[0][r]*v.x + m[1][r]*v.y (+ m[2][r]*v.z) left to right for 2 and 3
+  // columns, (m[0][r]*v0 + m[1][r]*v1) + (m[2][r]*v2 + m[3][r]*v3) for 4 (Add0 + Add1); v * M
+  // component c = m[c][0]*v0 + m[c][1]*v1 + ... left to right for every size. Non-square
+  // matrices have other sums: refused (they run scalar).
+  void matrixProduct(const Inst& in, const std::string& mask) {
+    const bool mv = in.op == OpMatrixTimesVector;
+    const uint32_t mat = mv ? in.w[2] : in.w[3], vec = mv ? in.w[3] : in.w[2];
+    const uint32_t matType = consts_.count(mat) ? constType_.at(mat) : values_.at(mat).type;
+    const Type& mt = types_.at(matType);
+    const uint32_t cols = mt.count, rows = flatCount(mt.elem);
+    if (mt.op != OpTypeMatrix || cols != rows || cols < 2 || cols > 4) no(opName(in.op) + " of a non-square matrix");
+    const uint32_t id = in.w[1];
+    const bool vy = var(id);
+    auto m = [&](uint32_t c, uint32_t r) { return op(mat, c * rows + r, Kind::F, vy); };
+    for (uint32_t k = 0; k < rows; ++k) {
+      std::vector<std::string> t;
+      for (uint32_t j = 0; j < cols; ++j)
+        t.push_back("(" + (mv ? m(j, k) : m(k, j)) + " * " + op(vec, j, Kind::F, vy) + ")");
+      std::string e = "(" + t[0] + " + " + t[1] + ")";
+      if (cols == 3) e = "(" + e + " + " + t[2] + ")";
+      if (cols == 4)
+        e = mv ? "(" + e + " + (" + t[2] + " + " + t[3] + "))" : "((" + e + " + " + t[2] + ") + " + t[3] + ")";
+      assign(id, k, e, mask);
+    }
+  }
+
   // GLM's dot: (a*b) summed as compute_dot does: x + y; x + y + z; (x + y) + (z + w).
   static std::string dotSum(const std::vector<std::string>& t) {
     if (t.size() == 1) return t[0];
@@ -1462,6 +1521,22 @@ class Emitter {
             in, mask, Kind::F,
             [](const std::vector<std::string>& a, bool vy) {
               return vy ? "L::fabs(" + a[0] + ")" : "(" + a[0] + " >= 0.0f ? " + a[0] + " : -" + a[0] + ")";
+            },
+            args);
+      case GLSLstd450SAbs:  // glm's compute_abs<int, true>: x >= 0 ? x : -x
+        return componentwise(
+            in, mask, Kind::I,
+            [](const std::vector<std::string>& a, bool vy) {
+              return vy ? "L::sabs(" + a[0] + ")" : "(" + a[0] + " >= 0 ? " + a[0] + " : -" + a[0] + ")";
+            },
+            args);
+      case GLSLstd450FSign:  // glm::sign: 1 above 0, -1 below, else 0 (NaN and -0 too: +0)
+        return componentwise(
+            in, mask, Kind::F,
+            [](const std::vector<std::string>& a, bool vy) {
+              return vy ? "L::sel(L::gt(" + a[0] + ", F{}), L::bcF(1.0f), L::sel(L::lt(" + a[0] +
+                              ", F{}), L::bcF(-1.0f), F{}))"
+                        : "(" + a[0] + " > 0.0f ? 1.0f : (" + a[0] + " < 0.0f ? -1.0f : 0.0f))";
             },
             args);
       case GLSLstd450Floor:
@@ -1540,6 +1615,24 @@ class Emitter {
         }
         return;
       }
+      case GLSLstd450Reflect: {
+        // glm::reflect(I, N) = I - N * dot(N, I) * 2 (func_geometric.inl compute_reflect): per
+        // component I[k] - ((N[k] * d) * 2), d summed as dot.
+        const bool vy = var(id);
+        const uint32_t n = compsOf(args[0]);
+        std::vector<std::string> t;
+        for (uint32_t k = 0; k < n; ++k)
+          t.push_back("(" + op(args[1], k, Kind::F, vy) + " * " + op(args[0], k, Kind::F, vy) + ")");
+        open("");
+        line(std::string(vy ? "const F" : "const float") + " d = " + dotSum(t) + ";");
+        for (uint32_t k = 0; k < n; ++k)
+          assign(id, k,
+                 "(" + op(args[0], k, Kind::F, vy) + " - ((" + op(args[1], k, Kind::F, vy) + " * d) * " +
+                     (vy ? "L::bcF(2.0f)" : std::string("2.0f")) + "))",
+                 mask);
+        close();
+        return;
+      }
       default:
         no("GLSL.std.450 instruction " + std::to_string(e));
     }
@@ -1566,8 +1659,10 @@ class Emitter {
         dim = "Cube";
       else
         no("this image dimension");
-      if (img.depth == 1 || img.ms) no("shadow or multisampled images");
-      const std::string type = prefix + (sampled ? "sampler" : "image") + dim;
+      if (img.ms) no("multisampled images");
+      if (img.depth == 1 && (!sampled || k != Kind::F)) no("a depth image that is not a float sampler");
+      // (depth 1: images.h's sampler2DShadow, sampler2DArrayShadow, samplerCubeShadow)
+      const std::string type = prefix + (sampled ? "sampler" : "image") + dim + (img.depth == 1 ? "Shadow" : "");
       declaredResources_[root] = {type,
                                   "::squall::cpu::Bindings::slot(" +
                                       std::to_string(dec(root, DecorationDescriptorSet)) + ", " +
@@ -1645,6 +1740,26 @@ class Emitter {
     }
     const uint32_t coord = in.w[3];
     const uint32_t cn = compsOf(coord);
+    const bool shadow = ri.type.size() > 6 && ri.type.compare(ri.type.size() - 6, 6, "Shadow") == 0;
+    const bool dref = in.op == OpImageSampleDrefImplicitLod || in.op == OpImageSampleDrefExplicitLod;
+    if (shadow != dref) no("this lookup on this sampler (a shadow sampler's lookups compare, the others' do not)");
+    if (in.op == OpImageSampleDrefExplicitLod) {
+      // A compare at an explicit level 0 on a 2D-array shadow sampler (a compute shader's
+      // texture()): GLSL has no textureLod for it, and the scalar translation (SPIRV-Cross) writes
+      // textureGrad(s, vec4(coord, ref), vec2(0), vec2(0)), the level from zero gradients
+      // (images.h gradientLod: -1000); the same call per lane. Other levels and other shadow
+      // samplers (whose translation this emitter has not been checked against) run scalar.
+      const bool zeroLod = in.w.size() == 7 && in.w[5] == ImageOperandsLodMask && consts_.count(in.w[6]) &&
+                           consts_.at(in.w[6]).size() == 1 && consts_.at(in.w[6])[0] == 0u;
+      if (!zeroLod || ri.type != "sampler2DArrayShadow")
+        no("a shadow lookup at an explicit level other than 0 or on a shadow sampler other than a 2D array's");
+      if (cn < 3) no("a shadow lookup's coordinate of too few components");
+      const std::string v = "glm::vec4(" + laneOf(coord, 0) + ", " + laneOf(coord, 1) + ", " + laneOf(coord, 2) +
+                            ", " + laneOf(in.w[4], 0) + ")";
+      laneCall(id, mask, "glm::vec1(" + G + "textureGrad(" + r + ", " + v + ", glm::vec2(0.0f), glm::vec2(0.0f)))",
+               true);
+      return;
+    }
     if (in.op == OpImageRead) {
       if (ri.sampled || (in.w.size() > 4 && !onlySignedness(in.w[4]))) no("image read operands");
       laneCall(id, mask, G + "imageLoad(" + r + ", " + laneVec(cn == 2 ? "glm::ivec2" : "glm::ivec3", coord, cn) + ")",
@@ -1661,18 +1776,24 @@ class Emitter {
           true);
       return;
     }
-    if (in.op == OpImageSampleImplicitLod) {
+    if (in.op == OpImageSampleImplicitLod || in.op == OpImageSampleDrefImplicitLod) {
       // texture(s, coord[, bias]): the level from the coordinates' derivatives across the quad,
       // as images.h's implicitLod computes it (gradientLod's arithmetic, the same: the larger
       // of the two axes' squared scale factors, 0.5 * log2), plus the bias; then the lookup at
-      // that level, lane by lane (a level per lane), as the scalar texture() does.
-      if (mask0 != 0 && mask0 != ImageOperandsBiasMask) no("texture() operands other than a bias");
+      // that level, lane by lane (a level per lane), as the scalar texture() does. A shadow
+      // lookup (OpImageSampleDrefImplicitLod, the reference a separate operand): the scalar
+      // translation's texture(s, vecN(coord, ref)) takes the level from the coordinates
+      // without the reference, then compares at it; here textureLod(s, vecN(coord, ref), level)
+      // with that level (images.h: both end in sampleCompare with the same arguments).
+      const uint32_t opMask = in.w.size() > (shadow ? 5u : 4u) ? in.w[shadow ? 5 : 4] : 0u;
+      if (opMask != 0 && (shadow || opMask != ImageOperandsBiasMask)) no("texture() operands other than a bias");
       if (!ri.sampled || ri.type.rfind("sampler", 0) != 0) no("texture() on an integer sampler");
-      const std::string K = ri.type == "sampler2D"        ? "Tex2D"
-                            : ri.type == "sampler2DArray" ? "Tex2DArray"
-                            : ri.type == "sampler3D"      ? "Tex3D"
-                                                          : "TexCube";
-      if (K == "TexCube" && ri.type != "samplerCube") no("this sampler type");
+      const std::string base = shadow ? ri.type.substr(0, ri.type.size() - 6) : ri.type;
+      const std::string K = base == "sampler2D"        ? "Tex2D"
+                            : base == "sampler2DArray" ? "Tex2DArray"
+                            : base == "sampler3D"      ? "Tex3D"
+                                                       : "TexCube";
+      if (K == "TexCube" && base != "samplerCube") no("this sampler type");
       const uint32_t gn = (K == "Tex2D" || K == "Tex2DArray") ? 2 : 3;
       const bool vy = var(id);
       const char* gv = gn == 2 ? "glm::vec2" : "glm::vec3";
@@ -1691,10 +1812,19 @@ class Emitter {
       gy += ")";
       std::string lod = G + "gradientLod<::squall::rhi::TextureType::" + (K == "TexCube" ? "Cube" : K) + ">(*" + r +
                         ".b, " + gx + ", " + gy + ")";
-      if (mask0 == ImageOperandsBiasMask) lod = "(" + lod + " + " + laneOf(in.w[5], 0) + ")";
-      laneCall(id, mask, G + "textureLod(" + r + ", " + laneVec(cn == 2 ? "glm::vec2" : "glm::vec3", coord, cn) +
-                             ", " + lod + ")",
-               true);
+      if (opMask == ImageOperandsBiasMask) lod = "(" + lod + " + " + laneOf(in.w[5], 0) + ")";
+      if (shadow) {
+        const uint32_t dims = K == "Tex2D" ? 2 : 3;  // the coordinate without the reference
+        if (cn < dims) no("a shadow lookup's coordinate of too few components");
+        std::string v = "glm::vec" + std::to_string(dims + 1) + "(";
+        for (uint32_t c = 0; c < dims; ++c) v += laneOf(coord, c) + ", ";
+        v += laneOf(in.w[4], 0) + ")";
+        laneCall(id, mask, "glm::vec1(" + G + "textureLod(" + r + ", " + v + ", " + lod + "))", true);
+      } else {
+        laneCall(id, mask, G + "textureLod(" + r + ", " + laneVec(cn == 2 ? "glm::vec2" : "glm::vec3", coord, cn) +
+                               ", " + lod + ")",
+                 true);
+      }
       close();
       return;
     }
@@ -1906,6 +2036,7 @@ class Emitter {
     const uint32_t id = in.w[1];
     if (!values_.count(id)) return;  // a resource handle
     const uint32_t root = ptrs_.at(in.w[2]).root;
+    if (locals_.count(root)) return emitLocalLoad(in, mask);
     const StorageClass sc = globals_.at(root).second;
     const Value& v = values_.at(id);
     if (fragment_ && (sc == StorageClassInput || sc == StorageClassOutput)) {
@@ -1985,7 +2116,8 @@ class Emitter {
 
   void emitStore(const Inst& in, const std::string& mask) {
     const uint32_t ptr = in.w[0], value = in.w[1];
-    if (!ptrs_.count(ptr)) no("a store to a function variable left after SSA");
+    if (!ptrs_.count(ptr)) no("a store through a pointer that is not a variable's");
+    if (locals_.count(ptrs_.at(ptr).root)) return emitLocalStore(in, mask);
     const StorageClass sc = storageOf(ptr);
     if (fragment_ && sc == StorageClassOutput) {  // an output: this lane's value, under the mask
       const Kind k = kindOfId(value);
@@ -2018,6 +2150,169 @@ class Emitter {
     }
     close();
     close();
+    close();
+  }
+
+  // -- function variables left after SSA: lane storage -----------------------------------------
+  // A variable's value flattened to 32-bit slots (vectors and matrices column by column, arrays
+  // element by element, structs member by member), each slot a U lane vector holding each
+  // lane's bits (floats as their bits, bools as the lane mask's all-ones or zero); declared
+  // `U lv<id>[slots]`, zero or the initializer's constant at the start. A store writes the
+  // lanes of its mask; an index uniform over the batch is one slot for every lane, a varying
+  // one a slot per lane. An index past its array, vector or matrix reads and writes the last
+  // element (SPIR-V leaves it undefined; the clamp keeps the C++ in bounds).
+  uint32_t slotCount(uint32_t typeId) const {
+    const Type& t = types_.at(typeId);
+    switch (t.op) {
+      case OpTypeArray:
+        return t.count * slotCount(t.elem);
+      case OpTypeStruct: {
+        uint32_t n = 0;
+        for (uint32_t m : t.members) n += slotCount(m);
+        return n;
+      }
+      default:
+        if (const uint32_t n = flatCount(typeId)) return n;
+        no("a function variable of a type lane storage does not hold (" + std::to_string(t.op) + ")");
+    }
+  }
+  // The slots' kinds in order.
+  void slotKinds(uint32_t typeId, std::vector<Kind>& out) const {
+    const Type& t = types_.at(typeId);
+    if (t.op == OpTypeArray) {
+      for (uint32_t i = 0; i < t.count; ++i) slotKinds(t.elem, out);
+    } else if (t.op == OpTypeStruct) {
+      for (uint32_t m : t.members) slotKinds(m, out);
+    } else {
+      out.insert(out.end(), flatCount(typeId), kindOf(typeId));
+    }
+  }
+  // The first slot an access chain names: `uniformPart` (a scalar expression over uniform and
+  // constant indices) plus, where an index is varying, `lanePart` (an expression in lane l).
+  struct LocalAddress {
+    std::string uniformPart = "0u", lanePart;
+    uint32_t leafType = 0;
+  };
+  LocalAddress localAddress(uint32_t ptr) const {
+    const Ptr& p = ptrs_.at(ptr);
+    LocalAddress a;
+    uint32_t t = locals_.at(p.root).type, constant = 0;
+    for (uint32_t x : p.indices) {
+      const Type& ty = types_.at(t);
+      uint32_t stride = 0, count = 0, elem = 0;
+      if (ty.op == OpTypeStruct) {
+        const uint32_t m = constScalar(x);
+        if (m >= ty.members.size()) no("a struct member past the struct's");
+        for (uint32_t k = 0; k < m; ++k) constant += slotCount(ty.members[k]);
+        t = ty.members[m];
+        continue;
+      }
+      if (ty.op == OpTypeArray || ty.op == OpTypeVector || ty.op == OpTypeMatrix) {
+        elem = ty.elem;
+        stride = slotCount(elem);
+        count = ty.count;
+      } else {
+        no("an access chain through this type");
+      }
+      if (consts_.count(x)) {
+        constant += std::min(constScalar(x), count - 1) * stride;
+      } else {
+        const std::string i = "std::min<uint32_t>(uint32_t(" + (var(x) ? laneOf(x, 0) : op(x, 0, kindOfId(x), false)) +
+                              "), " + std::to_string(count - 1) + "u) * " + std::to_string(stride) + "u";
+        std::string& part = var(x) ? a.lanePart : a.uniformPart;
+        part = part.empty() ? i : part + " + " + i;
+      }
+      t = elem;
+    }
+    a.uniformPart += " + " + std::to_string(constant) + "u";
+    a.leafType = t;
+    return a;
+  }
+  // A lane vector of kind k <-> its bits (U).
+  static std::string toBits(Kind k, const std::string& e) {
+    return k == Kind::F ? "L::asU(" + e + ")" : k == Kind::U ? e : "L::bcU(" + e + ")";
+  }
+  static std::string fromBits(Kind k, const std::string& e) {
+    return k == Kind::F ? "L::asF(" + e + ")" : k == Kind::U ? e : "L::bcI(" + e + ")";
+  }
+
+  void emitLocalLoad(const Inst& in, const std::string& mask) {
+    const uint32_t id = in.w[1];
+    const Value& v = values_.at(id);
+    const LocalAddress a = localAddress(in.w[2]);
+    const uint32_t root = ptrs_.at(in.w[2]).root;
+    const std::string lv = "lv" + std::to_string(root);
+    open("");
+    line("const uint32_t o = " + a.uniformPart + ";");
+    if (locals_.at(root).table && a.lanePart.empty()) {  // one element for every lane
+      for (uint32_t c = 0; c < v.comps; ++c) {
+        const std::string x = lv + "[o + " + std::to_string(c) + "u]";
+        const std::string e = v.kind == Kind::F   ? "std::bit_cast<float>(" + x + ")"
+                              : v.kind == Kind::I ? "int32_t(" + x + ")"
+                              : v.kind == Kind::B ? "(" + x + " != 0u)"
+                                                  : x;
+        assign(id, c, var(id) ? (v.kind == Kind::F ? "L::bcF(" : v.kind == Kind::B ? "L::bm(" : v.kind == Kind::I ? "L::bcI(" : "L::bcU(") + e + ")" : e,
+               mask);
+      }
+    } else if (locals_.at(root).table) {  // an element per lane
+      for (uint32_t c = 0; c < v.comps; ++c) line("U t" + std::to_string(c) + "{};");
+      open("for (int l = 0; l < N; ++l)");
+      line("const uint32_t ol = o + " + a.lanePart + ";");
+      for (uint32_t c = 0; c < v.comps; ++c)
+        line("t" + std::to_string(c) + "[l] = " + lv + "[ol + " + std::to_string(c) + "u];");
+      close();
+      for (uint32_t c = 0; c < v.comps; ++c) assign(id, c, fromBits(v.kind, "t" + std::to_string(c)), mask);
+    } else if (a.lanePart.empty()) {
+      for (uint32_t c = 0; c < v.comps; ++c)
+        assign(id, c, fromBits(v.kind, lv + "[o + " + std::to_string(c) + "u]"), mask);
+    } else {
+      for (uint32_t c = 0; c < v.comps; ++c) line("U t" + std::to_string(c) + "{};");
+      open("for (int l = 0; l < N; ++l)");
+      line("const uint32_t ol = o + " + a.lanePart + ";");
+      for (uint32_t c = 0; c < v.comps; ++c)
+        line("t" + std::to_string(c) + "[l] = " + lv + "[ol + " + std::to_string(c) + "u][l];");
+      close();
+      for (uint32_t c = 0; c < v.comps; ++c) assign(id, c, fromBits(v.kind, "t" + std::to_string(c)), mask);
+    }
+    close();
+  }
+
+  void emitLocalStore(const Inst& in, const std::string& mask) {
+    const uint32_t ptr = in.w[0], value = in.w[1];
+    const LocalAddress a = localAddress(ptr);
+    const std::string lv = "lv" + std::to_string(ptrs_.at(ptr).root);
+    std::vector<std::string> bits;  // the value's slots as U lane vectors
+    if (consts_.count(value) && flatCount(constType_.at(value)) == 0) {
+      // a constant array or struct stored whole (how glslang initialises a constant array
+      // indexed at run time): its flattened constants
+      std::vector<Kind> kinds;
+      slotKinds(a.leafType, kinds);
+      const auto& c = consts_.at(value);
+      if (c.size() != kinds.size()) no("a constant composite of another shape than its variable");
+      for (size_t k = 0; k < c.size(); ++k)
+        bits.push_back("L::bcU(" + std::to_string(kinds[k] == Kind::B ? (c[k] ? ~0u : 0u) : c[k]) + "u)");
+    } else {
+      const Kind k = kindOfId(value);
+      if (flatCount(a.leafType) != compsOf(value)) no("a store of a struct or array value");
+      for (uint32_t c = 0; c < compsOf(value); ++c) bits.push_back(toBits(k, op(value, c, k, true)));
+    }
+    open("");
+    line("const uint32_t o = " + a.uniformPart + ";");
+    for (size_t c = 0; c < bits.size(); ++c) line("const U x" + std::to_string(c) + " = " + bits[c] + ";");
+    if (a.lanePart.empty()) {
+      for (size_t c = 0; c < bits.size(); ++c) {
+        const std::string slot = lv + "[o + " + std::to_string(c) + "u]";
+        line(slot + " = L::sel(" + mask + ", x" + std::to_string(c) + ", " + slot + ");");
+      }
+    } else {
+      open("for (int l = 0; l < N; ++l)");
+      open("if (" + mask + "[l])");
+      line("const uint32_t ol = o + " + a.lanePart + ";");
+      for (size_t c = 0; c < bits.size(); ++c)
+        line(lv + "[ol + " + std::to_string(c) + "u][l] = x" + std::to_string(c) + "[l];");
+      close();
+      close();
+    }
     close();
   }
 
@@ -2057,6 +2352,24 @@ class Emitter {
       s << "    const ::squall::cpu::glsl::" << ri.type << " r" << root << "(&b.textures[" << ri.slot << "]);\n";
     for (auto& [id, v] : values_)
       for (uint32_t c = 0; c < v.comps; ++c) s << "    " << ctype(v.kind, var(id)) << " " << name(id, c) << "{};\n";
+    for (auto& [id, l] : locals_) {
+      std::vector<Kind> kinds;
+      slotKinds(l.type, kinds);
+      std::vector<uint32_t> init(kinds.size(), 0u);
+      if (l.init) {
+        const auto it = consts_.find(l.init);
+        if (it == consts_.end() || it->second.size() != kinds.size()) no("a function variable's initializer");
+        for (size_t k = 0; k < kinds.size(); ++k) init[k] = kinds[k] == Kind::B ? (it->second[k] ? ~0u : 0u) : it->second[k];
+      }
+      if (l.table) {
+        s << "    static constexpr uint32_t lv" << id << "[" << kinds.size() << "] = {";
+        for (size_t k = 0; k < kinds.size(); ++k) s << (k ? ", " : "") << init[k] << "u";
+        s << "};\n";
+        continue;
+      }
+      s << "    U lv" << id << "[" << kinds.size() << "]{};\n";
+      for (size_t k = 0; k < kinds.size() && l.init; ++k) s << "    lv" << id << "[" << k << "] = L::bcU(" << init[k] << "u);\n";
+    }
     s << "    M alive{};\n";
     for (int m = 0; m < masks_; ++m) s << "    M mk" << m << "{};\n";
     s << body.str();
@@ -2080,7 +2393,12 @@ class Emitter {
   std::unordered_map<uint32_t, std::map<Decoration, uint32_t>> decor_;
   std::map<std::pair<uint32_t, uint32_t>, std::map<Decoration, uint32_t>> memberDecor_;
   std::map<uint32_t, std::pair<uint32_t, StorageClass>> globals_;  // id -> (pointer type, storage)
-  std::set<uint32_t> localVars_;
+  struct Local {
+    uint32_t type = 0;  // the pointee
+    uint32_t init = 0;  // a constant initializer, or 0
+    bool table = false;  // initialised and never stored to: one scalar copy for every lane
+  };
+  std::map<uint32_t, Local> locals_;  // function variables left after SSA
   std::vector<Block> blocks_;
   std::unordered_map<uint32_t, size_t> blockIndex_;
   std::vector<std::vector<size_t>> preds_;
