@@ -92,7 +92,7 @@ Frame draw(Device& d, Shader shader = Shader::Frag) {
   // lanes_locals.frag's: a 2-layer D32F shadow map of 2 mips with random depths, compared Less
   // (nearest between mips, linear within one: the level picks the filter), and the matrices
   Texture shadow = d.createTexture({.type = TextureType::Tex2DArray, .format = Format::D32F, .width = 16,
-                                    .height = 16, .mips = 2, .layers = 2, .name = "lanesf.shadow"});
+                                    .height = 16, .layers = 2, .mips = 2, .name = "lanesf.shadow"});
   for (uint32_t m = 0; m < 2; ++m)
     for (uint32_t layer = 0; layer < 2; ++layer) {
       std::vector<float> z(size_t(16u >> m) * (16u >> m));
@@ -127,9 +127,10 @@ Frame draw(Device& d, Shader shader = Shader::Frag) {
        .depth = {.texture = depth, .clear = 1.0f}});
   cmd.setPipeline(p);
   cmd.setVertexBuffer(0, vb);
-  cmd.bindTexture("tex", tex, trilinear);
   cmd.bindBuffer("Marks", marks);
-  if (locals) {
+  if (!locals) {
+    cmd.bindTexture("tex", tex, trilinear);
+  } else {
     cmd.bindTexture("shadowMap", shadow, compare);
     cmd.bindBuffer("Mats", mats);
   }
@@ -217,6 +218,7 @@ void referenceLocals(uint32_t h, uint32_t width, uint32_t out[4]) {
   for (int i = 0; i < 6; ++i) acc[i] = float(i) * 0.5f;
   acc[j] += 10.0f;
   acc[width % 6u] -= 1.0f;
+  if ((h & 16u) != 0u) acc[2] = -3.0f;
   float s = 0.0f;
   for (int i = 0; i < int(h % 5u) + 1; ++i) s += weights[(i + j) % 5] * acc[(i * 7 + j) % 6];
   float v[3] = {0.25f, 0.5f, 0.75f};

@@ -10,7 +10,6 @@
 layout(location = 0) in vec4 vColor;
 layout(location = 1) in vec2 vUv;
 layout(location = 2) flat in int vId;
-layout(set = 0, binding = 0) uniform sampler2D tex;
 layout(set = 0, binding = 1) buffer Marks { uint marks[]; };
 layout(set = 0, binding = 2) uniform sampler2DArrayShadow shadowMap;
 layout(set = 0, binding = 3) uniform Mats {
@@ -44,6 +43,7 @@ void main() {
   for (int i = 0; i < 6; ++i) acc[i] = float(i) * 0.5;
   acc[j] += 10.0;                  // a store at a per-pixel index
   acc[int(pc.width % 6u)] -= 1.0;  // at a uniform one
+  if ((h & 16u) != 0u) acc[2] = -3.0;  // at a uniform one in a divergent branch
   float s = 0.0;
   for (int i = 0; i < int(h % 5u) + 1; ++i) s += kWeights[(i + j) % 5] * acc[(i * 7 + j) % 6];
   vec3 v = vec3(0.25, 0.5, 0.75);
@@ -68,6 +68,6 @@ void main() {
   const vec4 sg = sign(vec4(vColor.xyz - 0.5, 0.0));
   const float z = vColor.x - vColor.x;
   const float bits = (isnan(z / z) ? 1.0 : 0.0) + (isinf(1.0 / z) ? 2.0 : 0.0) + (isnan(vColor.y) ? 4.0 : 0.0);
-  outColor = mq * 0.001 + vec4(m3v, m2v.x) + vm + vec4(r, sh) + vec4(taps[(h >> 4) & 1u].o, 0.0, 0.0);
+  outColor = mq * 0.001 + mats.m4 * vColor + vec4(m3v, m2v.x) + vm + vec4(r, sh) + vec4(taps[(h >> 4) & 1u].o, 0.0, 0.0);
   outDerivs = sg + vec4(m2v.y, bits, s, sh);
 }
