@@ -67,6 +67,10 @@ function(squall_add_shader_library target)
     # Generated code: SPIRV-Cross declares what it may not use and names temporaries freely.
     target_compile_options(${target}_cpu PRIVATE -Wno-unused -Wno-unused-parameter -Wno-unused-but-set-variable
                            $<IF:$<CONFIG:Debug>,-O1,-O3>)  # as the CPU backend's runtime (backends/cpu)
+    # The lane variants' 32- and 64-byte vectors (lanes.h) on a baseline x86-64 build: GCC's
+    # -Wpsabi notes that AVX code would pass them differently, one per function, flooding the
+    # build log; nothing crosses a compilation unit by value there (issue #18).
+    target_compile_options(${target}_cpu PRIVATE -Wno-psabi)
     # Nothing names a translation: only its static registration keeps it, so link it whole.
     target_link_libraries(${target} PUBLIC "$<LINK_LIBRARY:WHOLE_ARCHIVE,${target}_cpu>")
   endif()

@@ -83,10 +83,11 @@ if(SQUALL_TESTS)
   # The lane path's test shaders (test/lanes_test.cpp); sao_common.glsl is the benchmark's.
   squall_add_shader_library(squall_cpu_lane_shaders SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/test/shaders
                             SOURCES lanes_sao.comp lanes_divergent.comp lanes_barrier.comp lanes_frag.vert lanes_frag.frag
+                                    lanes_write.frag
                             INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/tests/bench/shaders)
   add_executable(squall_cpu_tests test/cpu_backend_test.cpp test/images_header_test.cpp test/fastmath_test.cpp
                  test/jit_test.cpp test/lines_points_test.cpp test/stores_test.cpp test/lanes_test.cpp
-                 test/lanes_fragment_test.cpp
+                 test/lanes_fragment_test.cpp test/lanes_gather_test.cpp
                  ${SQUALL_TEST_SANITIZER_SOURCES})
   # jit_test.cpp: its cache folders inside the build tree; SPIR-V assembled at run time.
   target_compile_definitions(squall_cpu_tests PRIVATE SQUALL_JIT_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}/jit-test-cache")
@@ -95,7 +96,8 @@ if(SQUALL_TESTS)
                         squall_conformance_shaders squall_cpu_lane_shaders GTest::gtest_main)
   # 16-float lane vectors on a baseline x86-64 build: GCC's -Wpsabi notes that AVX-512 code
   # would pass them in registers; fastmath.h's functions are always inlined (no calls exist).
-  set_source_files_properties(test/fastmath_test.cpp test/lanes_test.cpp test/lanes_fragment_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+  set_source_files_properties(test/fastmath_test.cpp test/lanes_test.cpp test/lanes_fragment_test.cpp
+                              test/lanes_gather_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
   # Labels as a directory property: gtest_discover_tests' PROPERTIES loses list values.
   set_property(DIRECTORY PROPERTY LABELS unit cpu)
   gtest_discover_tests(squall_cpu_tests TEST_PREFIX "cpu-backend." DISCOVERY_TIMEOUT 60)

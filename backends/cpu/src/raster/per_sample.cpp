@@ -8,6 +8,8 @@
 
 #include "raster/raster.h"
 
+#include <squall/cpu/fastmath.h>
+
 namespace squall::backends::cpu::raster {
 
 namespace {
@@ -92,6 +94,90 @@ SampleOps::SampleOps(const Draw& d) : d_(d) {
     const DrawState::Target& target = d.state.colors[op.location];
     if (target.texture->data.format != op.format) throw mismatch("colour target " + std::to_string(op.location));
     targets_.push_back({&op, &target});
+  }
+  lanesWritable_ = targets_.size() <= 1 && (!d.state.depth || d.state.depthFormat == rhi::Format::D32F);
+  if (!targets_.empty()) {
+    const TargetOp& t = *targets_[0].op;
+    lanesWritable_ = lanesWritable_ && t.format == rhi::Format::RGBA8Unorm && !t.integer && !t.readsDestination &&
+                     t.bytes <= 16 && t.bytes % 4 == 0;
+  }
+}
+
+void SampleOps::writeLanes(int n, const int32_t* x, const int32_t* y, const float* z, const float* const (&colour)[4],
+                           const int32_t* write) const {
+  using F4 = squall::cpu::lanes::F32<4>;
+  using I4 = squall::cpu::lanes::I32<4>;
+  namespace L = squall::cpu::lanes;
+  const DrawState& s = d_.state;
+  const rhi::DepthState& state = d_.pipeline.desc.depth;
+  const float zlo = std::min(d_.zmin, d_.zmax), zhi = std::max(d_.zmin, d_.zmax);
+  const BoundTarget* bound = targets_.empty() ? nullptr : &targets_[0];
+  // glm::clamp(x, lo, hi) = min(max(x, lo), hi), glm's max (x < y ? y : x) and min (y < x ? y : x)
+  const auto clamp = [](F4 v, F4 lo, F4 hi) {
+    v = L::select<4>(L::lt<4>(v, lo), lo, v);
+    return L::select<4>(L::lt<4>(hi, v), hi, v);
+  };
+  for (int k = 0; k < n; k += 4) {
+    I4 m;
+    std::memcpy(&m, write + k, sizeof m);
+    if (!L::any<4>(m)) continue;
+    if (s.depth) {
+      // write()'s depth test and write, per lane: the clamp to the depth range, D32F's load
+      // (a float) and store (TargetOp load / storeTexelFloat's D32F case).
+      F4 zz;
+      std::memcpy(&zz, z + k, sizeof zz);
+      zz = clamp(zz, F4{} + zlo, F4{} + zhi);
+      std::byte* dp[4] = {};
+      F4 stored{};
+      for (int i = 0; i < 4; ++i)
+        if (m[i]) {
+          dp[i] = s.depth->data.texel(s.depthMip, s.depthLayer, uint32_t(x[k + i]), uint32_t(y[k + i]));
+          std::memcpy(&stored[i], dp[i], 4);
+        }
+      if (state.test) {
+        I4 pass;
+        switch (state.compare) {  // compare(op, z, stored)
+          case rhi::CompareOp::Never: pass = I4{}; break;
+          case rhi::CompareOp::Less: pass = L::lt<4>(zz, stored); break;
+          case rhi::CompareOp::Equal: pass = L::eq<4>(zz, stored); break;
+          case rhi::CompareOp::LessEqual: pass = L::le<4>(zz, stored); break;
+          case rhi::CompareOp::Greater: pass = L::gt<4>(zz, stored); break;
+          case rhi::CompareOp::NotEqual: pass = L::ne<4>(zz, stored); break;
+          case rhi::CompareOp::GreaterEqual: pass = L::ge<4>(zz, stored); break;
+          case rhi::CompareOp::Always:
+          default: pass = I4{} - 1; break;
+        }
+        m &= pass;
+      }
+      if (state.write)
+        for (int i = 0; i < 4; ++i)
+          if (m[i]) std::memcpy(dp[i], &zz[i], 4);
+    }
+    if (!bound || !L::any<4>(m)) continue;
+    // write()'s colour: the output's components over (0, 0, 0, 1), clamped to [0, 1] (a unorm
+    // target), then storeTexelFloat's RGBA8 UNORM encoding: uint8_t(lrint(clamp(v, 0, 1) *
+    // 255)) per channel (the clamp again: the same value), lrint rounding to nearest even as
+    // the float's own rounding does when 1.5 * 2^23 is added and taken away (exact for |v| <
+    // 2^22); NaN (kept by glm's clamp) to 0, as lrint's integer indefinite gives in the low byte.
+    const TargetOp& t = *bound->op;
+    const DrawState::Target& target = *bound->target;
+    const F4 zero{}, one = F4{} + 1.0f;
+    uint32_t packed[4] = {};
+    I4 texel{};
+    for (int c = 0; c < 4; ++c) {
+      F4 v = c < 3 ? zero : one;
+      if (uint32_t(c) < t.bytes / 4) std::memcpy(&v, colour[c] + k, sizeof v);
+      if (t.clampUnorm) v = clamp(v, zero, one);
+      v = clamp(v, zero, one) * 255.0f;
+      v = (v + 12582912.0f) - 12582912.0f;
+      const I4 i = __builtin_convertvector(L::select<4>(L::eq<4>(v, v), v, zero), I4);
+      texel |= (i & 0xff) << (8 * c);
+    }
+    std::memcpy(packed, &texel, sizeof packed);
+    for (int i = 0; i < 4; ++i)
+      if (m[i])
+        std::memcpy(target.texture->data.texel(target.mip, target.layer, uint32_t(x[k + i]), uint32_t(y[k + i])),
+                    &packed[i], 4);
   }
 }
 

@@ -169,6 +169,18 @@ class SampleOps {
   // The per-sample operations of the covered sample (x, y) at depth z. fragment: the fragment
   // shader's invocation after it ran (null: no fragment shader; depth only).
   void write(int32_t x, int32_t y, float z, const std::byte* fragment) const;
+  // Whether writeLanes serves this draw: at most one colour target, RGBA8 UNORM, float, written
+  // whole without blending (no destination read); the depth target D32F or none.
+  bool lanesWritable() const { return lanesWritable_; }
+  // The colour target writeLanes writes (null: none), for its output location.
+  const TargetOp* lanesTarget() const { return targets_.empty() ? nullptr : targets_[0].op; }
+  // write() for the lanes i < n (n a multiple of 4) where write[i] is set: lane i at (x[i],
+  // y[i]), depth z[i], colour component c in colour[c][i] (the fragment shader's output at the
+  // target's location); lane-wide, four at a time. The lanes' pixels must be distinct (one
+  // primitive's quads): each lane's depth test then reads what no other lane of the call writes,
+  // so the order of the lanes does not matter.
+  void writeLanes(int n, const int32_t* x, const int32_t* y, const float* z, const float* const (&colour)[4],
+                  const int32_t* write) const;
 
  private:
   struct BoundTarget {
@@ -177,6 +189,7 @@ class SampleOps {
   };
   const Draw& d_;
   std::vector<BoundTarget> targets_;
+  bool lanesWritable_ = false;
 };
 
 // rasterization.cpp: one thread's rasterizer: triangles in a tile, fragments shaded in quads.

@@ -254,6 +254,22 @@ struct TileRasterizer::LaneQuads {
       }
     }
     lb.entry(d.bindings, B);
+    if (samples.lanesWritable()) {
+      // The common target (one RGBA8 UNORM, no blending; D32F depth or none): the batch's
+      // samples lane-wide (SampleOps::writeLanes: write()'s operations; a batch's pixels are
+      // distinct, so their order within it does not matter).
+      alignas(64) int32_t write[N];
+      for (int l = 0; l < N; ++l)
+        write[l] = uint32_t(l) < count && pending[l].covered && !B.discarded[l] ? -1 : 0;
+      const TargetOp* op = samples.lanesTarget();
+      const uint32_t loc = op ? op->location : 0;
+      const float* const colour[4] = {reinterpret_cast<const float*>(&B.out[loc][0]),
+                                      reinterpret_cast<const float*>(&B.out[loc][1]),
+                                      reinterpret_cast<const float*>(&B.out[loc][2]),
+                                      reinterpret_cast<const float*>(&B.out[loc][3])};
+      samples.writeLanes(N, B.x, B.y, reinterpret_cast<const float*>(&B.depth), colour, write);
+      return;
+    }
     for (uint32_t l = 0; l < count; ++l) {
       const Lane& ln = pending[l];
       if (!ln.covered || B.discarded[l]) continue;

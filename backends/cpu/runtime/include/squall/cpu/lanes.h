@@ -29,6 +29,11 @@ namespace squall::cpu::detail {
 // lane sampled by sampleFloat's own code. out[c * n + i]: component c of lane i.
 void sampleFloatLanes(const TextureBinding& b, const float* x, const float* y, const float* z, float lod,
                       const int32_t* mask, int n, float* out);
+// texelFetch on a float 2D sampler over the lanes of a mask at a uniform level: in-range lanes
+// decoded to out[c * n + i]; lanes out of range (or at a level outside the view) set in
+// `outside`, for the caller to fetch through glsl::texelFetch (which reports them).
+void texelFetchLanes(const TextureBinding& b, const int32_t* x, const int32_t* y, int32_t lod, const int32_t* mask,
+                     int n, float* out, int32_t* outside);
 }  // namespace squall::cpu::detail
 
 namespace squall::cpu::lanes {
@@ -268,6 +273,29 @@ inline void textureLodLanes(const S& s, F32<N> x, F32<N> y, F32<N> z, float lod,
   std::memcpy(cz, &z, sizeof cz);
   std::memcpy(m, &mask, sizeof m);
   detail::sampleFloatLanes(*s.b, cx, cy, cz, lod, m, N, out);
+  for (int c = 0; c < 4; ++c) std::memcpy(&r[c], out + c * N, sizeof r[c]);
+}
+
+// texelFetch(s, ivec2(x, y), lod) for the lanes of `mask` of a float 2D sampler (sampler2D),
+// lod uniform: lane-wide in range; a lane outside the texture (or the level outside the view)
+// through glsl::texelFetch itself, after B.at(l) names its invocation, so that its report and
+// its zeros are the scalar path's. Component c to r[c]. (For the lane emitter's OpImageFetch on
+// a sampler2D in place of its per-lane texelFetch calls.)
+template <int N, class S, class Batch>
+inline void texelFetchLanes(const S& s, I32<N> x, I32<N> y, int32_t lod, I32<N> mask, const Batch& B,
+                            F32<N> (&r)[4]) {
+  alignas(64) int32_t cx[N], cy[N], m[N], outside[N];
+  alignas(64) float out[4 * N];
+  std::memcpy(cx, &x, sizeof cx);
+  std::memcpy(cy, &y, sizeof cy);
+  std::memcpy(m, &mask, sizeof m);
+  detail::texelFetchLanes(*s.b, cx, cy, lod, m, N, out, outside);
+  for (int l = 0; l < N; ++l)
+    if (outside[l]) {
+      B.at(l);
+      const glm::vec4 v = glsl::texelFetch(s, glm::ivec2(cx[l], cy[l]), lod);
+      for (int c = 0; c < 4; ++c) out[c * N + l] = v[c];
+    }
   for (int c = 0; c < 4; ++c) std::memcpy(&r[c], out + c * N, sizeof r[c]);
 }
 
