@@ -579,15 +579,16 @@ struct Walker {
   void operator()(const cmd::Barrier& c) { barrierFor(c.firstAccess, c.accessCount); }
   void operator()(const cmd::BeginRenderPass& c) {
     barrierFor(c.firstAccess, c.accessCount);
+    const RenderPassDesc& desc = s.renderPasses[c.desc];
     ResolvedRenderPass rp;
-    rp.name = c.desc.name;
+    rp.name = desc.name;
     rp.width = c.width;
     rp.height = c.height;
-    for (const auto& a : c.desc.colors)
+    for (const auto& a : desc.colors)
       rp.colors.push_back({tex(a.texture), dev.textures.get(a.texture).value.desc.format, a.mip, a.layer, a.load, a.store,
                            a.clear});
-    if (c.desc.depth.texture) {
-      const auto& a = c.desc.depth;
+    if (desc.depth.texture) {
+      const auto& a = desc.depth;
       rp.depth = {tex(a.texture), dev.textures.get(a.texture).value.desc.format, a.mip, a.layer, a.load, a.store,
                   {a.clear, 0, 0, 0}};
     }
@@ -598,7 +599,11 @@ struct Walker {
     enc.endRenderPass();
     enc.endTimedPass(2 * c.timestamp + 1);
   }
-  void operator()(const cmd::BeginPass& c) { enc.beginTimedPass(c.name, 2 * c.timestamp); }
+  void operator()(const cmd::BeginPass& c) { enc.beginTimedPass(s.passNames[c.timestamp], 2 * c.timestamp); }
+  void operator()(const cmd::Draws& c) {
+    for (const cmd::Draw& d : std::span(s.draws).subspan(c.first, c.count))
+      enc.draw(d.vertexCount, d.instanceCount, d.firstVertex, d.firstInstance);
+  }
   void operator()(const cmd::EndPass& c) { enc.endTimedPass(2 * c.timestamp + 1); }
   void operator()(const cmd::SetBindings& c) {
     scratch.clear();

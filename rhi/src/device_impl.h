@@ -220,7 +220,7 @@ struct Bound {
 // the rhi's own, here; the others' fields are the list's.
 namespace cmd {
 struct BeginRenderPass {
-  RenderPassDesc desc;
+  uint32_t desc = 0;  // into CommandStream::renderPasses (kept out of the stream: commands stay small)
   uint32_t width = 0, height = 0;
   uint32_t timestamp = 0;
   uint32_t firstAccess = 0, accessCount = 0;  // every access of the pass, hoisted before it
@@ -229,8 +229,7 @@ struct EndRenderPass {
   uint32_t timestamp = 0;
 };
 struct BeginPass {
-  std::string name;
-  uint32_t timestamp = 0;
+  uint32_t timestamp = 0;  // its name is CommandStream::passNames[timestamp]
 };
 struct EndPass {
   uint32_t timestamp = 0;
@@ -250,6 +249,12 @@ struct PushConstants {
     SQUALL_COMMAND_FIELDS(__VA_ARGS__)    \
   };
 #include <squall/rhi/commands.inc>
+// How draws are recorded: consecutive cmd::Draw with nothing between them (the same validated
+// state) are one run, CommandStream::draws[first, first + count), 16 bytes a draw instead of a
+// Command each; the walker hands each to Encoder::draw in order (commands.inc's Draw).
+struct Draws {
+  uint32_t first = 0, count = 0;
+};
 }  // namespace cmd
 
 template <class First, class... Commands>
@@ -258,12 +263,18 @@ using Command = VariantOfRest<void
 #define SQUALL_COMMAND(Name, method, ...) , cmd::Name
 #define SQUALL_RECORDED(Name) , cmd::Name
 #include <squall/rhi/commands.inc>
-                              >;
+                              , cmd::Draws>;
+// Commands are kept small (what is large or variable-sized lives beside them in the stream):
+// every command is written once when recorded and read once when walked.
+static_assert(sizeof(Command) <= 72, "a recorded command grew: keep large fields out of line");
 
 struct CommandStream {
   std::string name;
   bool timestamps = false;  // CommandOptions::timestamps
   std::vector<Command> commands;
+  size_t recorded = 0;  // commands recorded, each draw of a run counted (CommandList::commandCount)
+  std::vector<cmd::Draw> draws;  // of the cmd::Draws runs
+  std::vector<RenderPassDesc> renderPasses;  // of the cmd::BeginRenderPass commands
   std::vector<AccessRecord> accesses;
   std::vector<Bound> bound;
   std::vector<std::byte> data;  // push constants, uniform data, updateBuffer sources
@@ -279,6 +290,12 @@ struct CommandStream {
   Format passDepthFormat = Format::Undefined;
   size_t renderPassCommand = 0;
   Pipeline pipeline;
+  // A draw may take the last validated draw's state as it is: set by a draw that validated the
+  // pipeline against the pass and recorded its bindings and vertex buffers, cleared by whatever
+  // could change that outcome (setPipeline, render pass begin/end, bindings, vertex buffers, a
+  // failed call). pipelineSlot: the pipeline's slot, to see that it is still alive.
+  bool drawReady = false;
+  const Slot<PipelineRec>* pipelineSlot = nullptr;
   std::vector<Bound> table;  // what is bound, by (set, binding), sorted
   bool bindingsDirty = true;
   std::vector<AccessRecord> bindingAccesses;  // of the last validated binding snapshot

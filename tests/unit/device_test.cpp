@@ -218,6 +218,44 @@ TEST_P(DeviceTest, DrawAndDispatchCheckWhatThePipelineNeeds) {
   device_->destroy(p);
 }
 
+// A draw with the state the previous draw validated is recorded without checking it again
+// (CommandStream::drawReady); whatever changes that state must make the next draw check it all:
+// the pass ended or another pass begun, the pipeline destroyed. Each draw counts as a command.
+TEST_P(DeviceTest, DrawsAfterAStateChangeAreCheckedAgain) {
+  const VertexLayout layout{{{.stride = 20}},
+                            {{.location = 0, .format = VertexFormat::Float3, .offset = 0},
+                             {.location = 1, .format = VertexFormat::Uint2, .offset = 12}}};
+  Pipeline p = device_->createPipeline(GraphicsPipelineDesc{
+      .vertex = shader("interface.vert"), .fragment = shader("interface.frag"), .vertexLayout = layout,
+      .colorTargets = {{Format::RGBA8Unorm}, {Format::R32Uint}}, .name = "two-targets"});
+  Texture color = device_->createTexture({.width = 4, .height = 4, .usage = kTextureRenderTarget, .name = "color"});
+  Texture id = device_->createTexture(
+      {.format = Format::R32Uint, .width = 4, .height = 4, .usage = kTextureRenderTarget, .name = "id"});
+  Buffer vb = device_->createBuffer({.size = 60, .usage = kBufferVertex, .name = "vb"});
+  CommandList cmd = device_->commands("state changes");
+  cmd.beginRenderPass({.name = "both", .colors = {{.texture = color}, {.texture = id}}});
+  cmd.setPipeline(p);
+  cmd.setVertexBuffer(0, vb);
+  cmd.draw(3);
+  const size_t afterOne = cmd.commandCount();
+  cmd.draw(3);
+  cmd.draw(3, 1, 0, 0);
+  EXPECT_EQ(cmd.commandCount(), afterOne + 2);
+  cmd.endRenderPass();
+  expectError([&] { cmd.draw(3); }, {"draw outside a render pass"});
+  cmd.beginRenderPass({.name = "one", .colors = {{.texture = color}}});
+  expectError([&] { cmd.draw(3); }, {"two-targets", "2 colour targets", "pass has 1"});
+  cmd.endRenderPass();
+  cmd.beginRenderPass({.name = "both again", .colors = {{.texture = color}, {.texture = id}}});
+  cmd.draw(3);
+  const size_t afterDraw = cmd.commandCount();
+  device_->destroy(p);
+  expectError([&] { cmd.draw(3); }, {"stale", "two-targets", "destroyed"});
+  EXPECT_EQ(cmd.commandCount(), afterDraw);  // the failed draw left nothing behind
+  for (Texture t : {color, id}) device_->destroy(t);
+  device_->destroy(vb);
+}
+
 TEST_P(DeviceTest, UnfinishedPassesAndDestroyedResourcesFailTheSubmit) {
   Texture t = device_->createTexture({.width = 4, .height = 4, .usage = kTextureRenderTarget, .name = "target"});
   {
