@@ -160,14 +160,18 @@ struct Recorder {
     b.accessCount = uint32_t(s.accesses.size()) - b.firstAccess;
   }
 
-  const PipelineRec* currentPipeline() {
-    if (!s.pipeline) return nullptr;
-    return &dev.pipelines.get(s.pipeline).value;
+  // The current pipeline's slot: the one setPipeline validated while that pipeline lives, else
+  // the checked lookup (which throws the stale-handle error).
+  const Slot<PipelineRec>& currentSlot() {
+    const Slot<PipelineRec>* slot = s.pipelineSlot;
+    if (slot && slot->alive && slot->generation == s.pipeline.generation) return *slot;
+    return dev.pipelines.get(s.pipeline);
   }
+  const PipelineRec* currentPipeline() { return s.pipeline ? &currentSlot().value : nullptr; }
 
   const Slot<PipelineRec>& pipelineSlot(bool compute) {
     if (!s.pipeline) fail(std::string(compute ? "dispatch" : "draw") + " with no pipeline set");
-    const auto& p = dev.pipelines.get(s.pipeline);
+    const auto& p = currentSlot();
     if (p.value.compute != compute)
       fail(std::string(compute ? "dispatch" : "draw") + " with " + (compute ? "graphics" : "compute") + " pipeline " +
            quoted(p.name));
@@ -343,7 +347,6 @@ struct Recorder {
     flushBindings(p, pipeName);
     // What a next draw would check again gives the same answer until the state changes.
     s.drawReady = true;
-    s.pipelineSlot = &slot;
   }
 
   // Appends a draw to the run it continues, or starts a run. Nothing after this can fail.
@@ -532,12 +535,14 @@ void CommandList::endPass() {
 
 void CommandList::setPipeline(Pipeline pipeline) {
   record(*device_->impl_, stream_.get(), [&](Recorder& rec) {
+    const Slot<PipelineRec>* slot = nullptr;
     try {
-      device_->impl_->pipelines.get(pipeline);
+      slot = &device_->impl_->pipelines.get(pipeline);
     } catch (const Error& e) {
       rec.fail(e.what());
     }
     if (stream_->pipeline == pipeline) return;
+    stream_->pipelineSlot = slot;
     stream_->pipeline = pipeline;
     stream_->bindingsDirty = stream_->geometryDirty = stream_->indexDirty = true;
     stream_->drawReady = false;

@@ -580,7 +580,9 @@ struct Walker {
   void operator()(const cmd::BeginRenderPass& c) {
     barrierFor(c.firstAccess, c.accessCount);
     const RenderPassDesc& desc = s.renderPasses[c.desc];
-    ResolvedRenderPass rp;
+    ResolvedRenderPass& rp = renderPass;  // reused: its attachment vector keeps its capacity
+    rp.colors.clear();
+    rp.depth = {};
     rp.name = desc.name;
     rp.width = c.width;
     rp.height = c.height;
@@ -650,6 +652,7 @@ struct Walker {
     std::visit(*this, c);
   }
   std::vector<const cmd::PushConstants*> pendingPushes;
+  ResolvedRenderPass renderPass;
 };
 
 }  // namespace
@@ -658,9 +661,9 @@ SubmitId Device::submit(CommandList&& list) {
   Impl& d = *impl_;
   if (list.device_ != this) throw Error("command list '" + std::string(list.name()) + "' belongs to another device");
   CommandStream& s = *list.stream_;
-  const std::string where = "submit of command list " + quoted(s.name);
-  if (s.inRenderPass) throw Error(where + ": render pass " + quoted(s.currentPass) + " was not ended");
-  if (s.inPass) throw Error(where + ": pass " + quoted(s.currentPass) + " was not ended");
+  auto where = [&] { return "submit of command list " + quoted(s.name); };  // built only for an error
+  if (s.inRenderPass) throw Error(where() + ": render pass " + quoted(s.currentPass) + " was not ended");
+  if (s.inPass) throw Error(where() + ": pass " + quoted(s.currentPass) + " was not ended");
 
   // Everything the list references must still be alive; check before any state changes.
   try {
@@ -669,7 +672,7 @@ SubmitId Device::submit(CommandList&& list) {
     for (auto h : s.samplers) d.samplers.get(h);
     for (auto h : s.pipelines) d.pipelines.get(h);
   } catch (const Error& e) {
-    throw Error(where + ": " + e.what() + " after the list was recorded");
+    throw Error(where() + ": " + e.what() + " after the list was recorded");
   }
 
   Impl::Transient* transient = nullptr;
@@ -685,7 +688,7 @@ SubmitId Device::submit(CommandList&& list) {
 
   const bool ts = caps().timestamps && s.timestamps;
   auto enc = d.driver->begin(s.name, ts ? uint32_t(s.passNames.size() * 2) : 0);
-  Walker walker{d, s, *enc, transient ? transient->buffer.get() : nullptr, d.barriers, {}, {}};
+  Walker walker{d, s, *enc, transient ? transient->buffer.get() : nullptr, d.barriers, {}, {}, {}};
   for (const Command& c : s.commands) walker.walk(c);
   walker.flushPushes();
   // Host reads of Readback buffers written here need the writes made visible to the host.

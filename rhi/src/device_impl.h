@@ -293,7 +293,8 @@ struct CommandStream {
   // A draw may take the last validated draw's state as it is: set by a draw that validated the
   // pipeline against the pass and recorded its bindings and vertex buffers, cleared by whatever
   // could change that outcome (setPipeline, render pass begin/end, bindings, vertex buffers, a
-  // failed call). pipelineSlot: the pipeline's slot, to see that it is still alive.
+  // failed call). pipelineSlot: the current pipeline's slot (set by setPipeline; a pool's slots
+  // never move), looked up without the pool's checks while its generation is the handle's.
   bool drawReady = false;
   const Slot<PipelineRec>* pipelineSlot = nullptr;
   std::vector<Bound> table;  // what is bound, by (set, binding), sorted
