@@ -1769,6 +1769,18 @@ class Emitter {
     const uint32_t mask0 = in.w.size() > 4 ? in.w[4] : 0;
     if (in.op == OpImageFetch) {
       if (mask0 != 0 && mask0 != ImageOperandsLodMask) no("texelFetch operands other than the level");
+      if (var(id) && ri.type == "sampler2D" && cn == 2 && (mask0 == 0 || !var(in.w[5]))) {
+        // a float 2D sampler at a uniform level: the lanes in one call (lanes.h texelFetchLanes:
+        // in-range lanes decoded lane-wide, the others through glsl::texelFetch, which reports)
+        open("");
+        line("F t[4];");
+        line("::squall::cpu::lanes::texelFetchLanes<N>(" + r + ", " + op(coord, 0, Kind::I, true) + ", " +
+             op(coord, 1, Kind::I, true) + ", " + (mask0 ? op(in.w[5], 0, Kind::I, false) : std::string("0")) + ", " +
+             mask + ", B, t);");
+        for (uint32_t c = 0; c < n; ++c) assign(id, c, "t[" + std::to_string(c) + "]", mask);
+        close();
+        return;
+      }
       const std::string lod = mask0 ? laneOf(in.w[5], 0) : "0";
       laneCall(
           id, mask,
