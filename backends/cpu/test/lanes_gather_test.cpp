@@ -115,8 +115,8 @@ std::vector<float> coordinates(uint32_t size, std::mt19937& rng) {
 
 uint32_t bitsOf(float f) { return std::bit_cast<uint32_t>(f); }
 
-// Runs sampleFloatLanes over batches of n lanes and compares each lane with sampleFloat (bit
-// for bit, NaN included), and sampleFloat with the per-texel code. Returns the lanes compared.
+// Runs sampleFloatLanes over batches of n lanes and compares each lane with sampleFloat, bit for
+// bit (NaN included: both give a NaN result as 0x7fc00000). Returns the lanes compared.
 size_t compareLanes(const TextureBinding& b, const std::vector<float>& xs, const std::vector<float>& ys,
                     const std::vector<float>& zs, float lod, int n, std::mt19937& rng, const std::string& what) {
   size_t compared = 0;
@@ -135,17 +135,6 @@ size_t compareLanes(const TextureBinding& b, const std::vector<float>& xs, const
     for (int i = 0; i < n; ++i) {
       if (!mask[i]) continue;
       const glm::vec4 want = detail::sampleFloat(b, glm::vec3(x[i], y[i], z[i]), lod, false);
-      // sampleFloat's 2D gather against the per-texel code it is lifted from (GLM's arithmetic):
-      // the same bits, but for which NaN a NaN result is (IEEE leaves it to the operand order)
-      const glm::vec4 ref = detail::sampleFloatPerTexel(b, glm::vec3(x[i], y[i], z[i]), lod, false);
-      for (int c = 0; c < 4; ++c) {
-        if (bitsOf(ref[c]) != bitsOf(want[c]) && !(std::isnan(ref[c]) && std::isnan(want[c]))) {
-          ADD_FAILURE() << what << ": sampleFloat at (" << x[i] << ", " << y[i] << ", " << z[i] << ") lod " << lod
-                        << " component " << c << ": " << want[c] << " (0x" << std::hex << bitsOf(want[c])
-                        << "), the per-texel code " << ref[c] << " (0x" << bitsOf(ref[c]) << std::dec << ")";
-          return compared;
-        }
-      }
       for (int c = 0; c < 4; ++c) {
         if (bitsOf(out[c * n + i]) != bitsOf(want[c])) {
           ADD_FAILURE() << what << ": lane " << i << " of " << n << " at (" << x[i] << ", " << y[i] << ", " << z[i]
@@ -230,8 +219,9 @@ TEST(CpuGatherLanes, BaseLevelAndArrayLayersMatchTheScalarLookup) {
 }
 
 // All 65536 halves, one per channel of a 128 x 128 RGBA16F texture, nearest at texel centres:
-// the lanes' decode against the scalar lookup and glm::unpackHalf1x16 (NaN payloads and signs,
-// infinities, denormals, -0: the bits), and a few values from the format's definition.
+// the lanes' decode against glm::unpackHalf1x16, the scalar decoder (NaN payloads and signs,
+// infinities, denormals, -0: the bits, through texelFetchLanes; sampleFloatLanes the same but
+// for NaN, filtered to 0x7fc00000), and a few values from the format's definition.
 TEST(CpuGatherLanes, TheHalfDecodeMatchesForEveryHalf) {
   const OwnedTexture tex(Format::RGBA16F, 128, 128, 1, 1, 1);
   auto& bytes = const_cast<std::vector<std::byte>&>(tex.bytes);
@@ -252,11 +242,21 @@ TEST(CpuGatherLanes, TheHalfDecodeMatchesForEveryHalf) {
         mask[i] = -1;
       }
       detail::sampleFloatLanes(b, xs, ys, zs, 0.0f, mask, 16, out);
+      // texelFetch passes a texel's bits through (NaN payloads too); filtering canonicalises NaN
+      int32_t ix[16], iy[16], outside[16];
+      float raw[64];
+      for (int i = 0; i < 16; ++i) {
+        ix[i] = int32_t(x0) + i;
+        iy[i] = int32_t(y);
+      }
+      detail::texelFetchLanes(b, ix, iy, 0, mask, 16, raw, outside);
       for (int i = 0; i < 16; ++i)
         for (int c = 0; c < 4; ++c) {
           const uint32_t h = ((y * 128 + x0 + uint32_t(i)) * 4 + uint32_t(c));
           const float want = glm::unpackHalf1x16(uint16_t(h));
-          ASSERT_EQ(bitsOf(out[c * 16 + i]), bitsOf(want)) << "half 0x" << std::hex << h;
+          ASSERT_EQ(bitsOf(raw[c * 16 + i]), bitsOf(want)) << "texelFetch, half 0x" << std::hex << h;
+          ASSERT_EQ(bitsOf(out[c * 16 + i]), std::isnan(want) ? 0x7fc00000u : bitsOf(want))
+              << "textureLod, half 0x" << std::hex << h;
           ++checked;
         }
     }
@@ -318,6 +318,25 @@ TEST(CpuGatherLanes, BilinearLookupsGiveWhatTheFilterDefines) {
       EXPECT_NEAR(out[i], want[i], 1e-4 * std::abs(want[i]) + 1e-6) << modeName(mode) << " lane " << i;
       EXPECT_EQ(out[16 + i], 0.0f);
       EXPECT_EQ(out[48 + i], 1.0f);
+    }
+  }
+}
+
+// A NaN coordinate gives NaN weights: every blended channel is NaN, returned as the one NaN
+// 0x7fc00000 by sampleFloat and its lanes (canonicalNan), whichever NaN the blend produced.
+TEST(CpuGatherLanes, NanResultsAreOneNan) {
+  const OwnedTexture tex(Format::RGBA8Unorm, 8, 8, 1, 1, 9);
+  const TextureBinding b = bindingOf(tex.t, rhi::SamplerDesc{.minFilter = Filter::Linear, .magFilter = Filter::Linear});
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  float xs[8] = {nan, -nan, 0.5f, nan, -nan, nan, 0.25f, -nan}, ys[8] = {0.5f, 0.5f, -nan, nan, -nan, 0.3f, nan, 0.1f},
+        zs[8] = {}, out[32];
+  int32_t mask[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+  detail::sampleFloatLanes(b, xs, ys, zs, 0.0f, mask, 8, out);
+  for (int i = 0; i < 8; ++i) {
+    const glm::vec4 scalar = detail::sampleFloat(b, glm::vec3(xs[i], ys[i], 0.0f), 0.0f, false);
+    for (int c = 0; c < 4; ++c) {
+      EXPECT_EQ(bitsOf(out[c * 8 + i]), 0x7fc00000u) << "lane " << i << " component " << c;
+      EXPECT_EQ(bitsOf(scalar[c]), 0x7fc00000u) << "lane " << i << " component " << c;
     }
   }
 }

@@ -5,6 +5,7 @@
 
 #include <squall/cpu/fastmath.h>
 
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -196,6 +197,7 @@ using F4 = lanes::F32<4>;
 using I4 = lanes::I32<4>;
 using U4 = lanes::U32<4>;
 #define SQUALL_GATHER static inline __attribute__((always_inline))
+#define SQUALL_GATHER_INLINE inline __attribute__((always_inline))
 
 SQUALL_GATHER bool all4(I4 m) { return !lanes::any<4>(~m); }
 SQUALL_GATHER F4 splat4(float v) { return F4{v, v, v, v}; }
@@ -373,57 +375,43 @@ SQUALL_GATHER uint32_t arrayLayer(const TextureBinding& b, float z) {
   const float l = std::floor(z + 0.5f);
   return b.baseLayer + uint32_t(glm::clamp(l, 0.0f, float(b.layerCount - 1)));
 }
-#undef SQUALL_GATHER
-
 // A 2D (or 2D-array) lookup for four lanes at the level(s) lv: Lookup::sample's 2D case (level4
-// at m0, then glm::mix with level4 at m1 where two). One compiled function that the scalar
-// sampleFloat (one lane, broadcast) and the lanes both call: the same instructions for each
-// lane, so the same bits even where IEEE leaves them open (which NaN's sign and payload an
-// operation with two NaN operands returns depends on the operand order the compiler picks).
+// at m0, then glm::mix with level4 at m1 where two).
 template <class Load>
-__attribute__((noinline)) void sample2D4(const Load& load, const TextureData& t, const rhi::SamplerDesc& s,
-                                         const Level& lv, F4 cx, F4 cy, const std::byte* const (&base0)[4],
-                                         const std::byte* const (&base1)[4], F4 (&r)[4]) {
+SQUALL_GATHER_INLINE void sample2D4(const Load& load, const TextureData& t, const rhi::SamplerDesc& s, const Level& lv,
+                                    F4 cx, F4 cy, const std::byte* const (&base0)[4],
+                                    const std::byte* const (&base1)[4], F4 (&r)[4]) {
   level4(load, t, s, lv.m0, lv.linear, cx, cy, base0, r);
   if (!lv.two) return;
   F4 a[4] = {r[0], r[1], r[2], r[3]}, r1[4];
   level4(load, t, s, lv.m1, lv.linear, cx, cy, base1, r1);
   mix4(a, r1, splat4(lv.f), r);  // glm::mix(level(m0), level(m1), f)
 }
+#undef SQUALL_GATHER
+#undef SQUALL_GATHER_INLINE
 
 }  // namespace gather
 
-// 2D and 2D-array textures through gather::sample2D4 (one lane of four); 3D and cube textures
-// through Lookup::sample (its per-texel code).
-glm::vec4 sampleFloat(const TextureBinding& b, glm::vec3 coord, float lod, bool cube) {
-  return withDecoder(b.texture->format, [&](auto load) {
-    const TextureData& t = *b.texture;
-    const bool isArray = t.type == rhi::TextureType::Tex2DArray;
-    if (!cube && (t.type == rhi::TextureType::Tex2D || isArray)) {
-      const gather::Level lv = gather::selectLevel(b, lod);
-      const uint32_t layer = isArray ? gather::arrayLayer(b, coord.z) : b.baseLayer;
-      const std::byte* p0 = t.texel(lv.m0, layer, 0, 0);
-      const std::byte* p1 = lv.two ? t.texel(lv.m1, layer, 0, 0) : p0;
-      const std::byte* const base0[4] = {p0, p0, p0, p0};
-      const std::byte* const base1[4] = {p1, p1, p1, p1};
-      gather::F4 r[4];
-      gather::sample2D4(load, t, b.sampler, lv, gather::splat4(coord.x), gather::splat4(coord.y), base0, base1, r);
-      return glm::vec4(r[0][0], r[1][0], r[2][0], r[3][0]);
-    }
-    return Lookup<decltype(load)>{b, t, false, 0.0f, load}.sample(coord, lod, cube);
-  });
-}
+// A NaN result as one NaN, 0x7fc00000 (the quiet NaN, positive, payload 0), in sampleFloat and
+// its lanes alike. The values are the same bits in both but for NaN: which NaN an IEEE operation
+// with two NaN operands returns (its sign and payload) is the first operand's on x86, and the
+// compiler orders the operands of a commutative + or * as it likes, differently in GLM's scalar
+// code and in the lane vectors (NaN coordinates give NaN weights and texels in each of a
+// blend's terms). Vulkan leaves a NaN's bits open; squall keeps them the same in every path.
+inline float canonicalNan(float v) { return v != v ? std::bit_cast<float>(0x7fc00000u) : v; }
 
-glm::vec4 sampleFloatPerTexel(const TextureBinding& b, glm::vec3 coord, float lod, bool cube) {
-  return withDecoder(b.texture->format, [&](auto load) {
+glm::vec4 sampleFloat(const TextureBinding& b, glm::vec3 coord, float lod, bool cube) {
+  const glm::vec4 v = withDecoder(b.texture->format, [&](auto load) {
     return Lookup<decltype(load)>{b, *b.texture, false, 0.0f, load}.sample(coord, lod, cube);
   });
+  return {canonicalNan(v.x), canonicalNan(v.y), canonicalNan(v.z), canonicalNan(v.w)};
 }
 
 // sampleFloat for the lanes of a lane-wide invocation batch (lanes.h): the decoder chosen once,
-// the level once (the lod is uniform), then 2D and 2D-array lookups four lanes at a time by
-// sampleFloat's own gather::sample2D4, other textures each lane through sampleFloat. Each lane
-// gets sampleFloat's bits. out: n x components, component-major (out[c * n + i]); lanes outside
+// the level once (the lod is uniform), then 2D and 2D-array lookups four lanes at a time
+// (gather::sample2D4: Lookup::sample's and Lookup::level's operations per lane, in their
+// order), other textures each lane through Lookup::sample; NaN results as sampleFloat gives
+// them (canonicalNan). Each lane gets sampleFloat's bits. out: n x components, component-major (out[c * n + i]); lanes outside
 // the mask get 0 (the 2D path) or are left as they were.
 void sampleFloatLanes(const TextureBinding& b, const float* x, const float* y, const float* z, float lod,
                       const int32_t* mask, int n, float* out) {
@@ -452,7 +440,9 @@ void sampleFloatLanes(const TextureBinding& b, const float* x, const float* y, c
             base1[i] = lv.two ? t.texel(lv.m1, layer, 0, 0) : base0[i];
           }
           gather::sample2D4(load, t, b.sampler, lv, cx, cy, base0, base1, r);
-          for (int c = 0; c < 4; ++c) r[c] = lanes::select<4>(mk, r[c], F4{});
+          const F4 nan = lanes::asFloat<4>(I4{} + 0x7fc00000);  // canonicalNan
+          for (int c = 0; c < 4; ++c)
+            r[c] = lanes::select<4>(mk, lanes::select<4>(lanes::eq<4>(r[c], r[c]), r[c], nan), F4{});
         }
         for (int c = 0; c < 4; ++c) std::memcpy(out + c * n + k, &r[c], sizeof r[c]);
       }
@@ -462,7 +452,7 @@ void sampleFloatLanes(const TextureBinding& b, const float* x, const float* y, c
     for (int i = 0; i < n; ++i) {
       if (!mask[i]) continue;
       const glm::vec4 v = lookup.sample(glm::vec3(x[i], y[i], z[i]), lod, false);
-      for (int c = 0; c < 4; ++c) out[c * n + i] = v[c];
+      for (int c = 0; c < 4; ++c) out[c * n + i] = canonicalNan(v[c]);
     }
     return 0;
   });

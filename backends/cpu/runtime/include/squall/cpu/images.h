@@ -16,10 +16,6 @@ namespace squall::cpu {
 namespace detail {
 // Sampling (sampling.cpp). coord: normalized (x, y, layer or z); cube: a direction.
 glm::vec4 sampleFloat(const TextureBinding& b, glm::vec3 coord, float lod, bool cube);
-// sampleFloat by the per-texel filtering code (Lookup::sample, GLM's arithmetic), which
-// sampleFloat itself uses for 3D and cube textures and where its 2D gather is lifted from: the
-// reference the runtime's tests compare that gather with (the same bits, NaN results aside).
-glm::vec4 sampleFloatPerTexel(const TextureBinding& b, glm::vec3 coord, float lod, bool cube);
 float sampleCompare(const TextureBinding& b, glm::vec3 coord, float ref, float lod, bool cube);
 // The image texel at c of a storage binding, or nullptr (reported) outside it.
 std::byte* imageTexel(const TextureBinding& b, glm::ivec3 c, const char* op);
