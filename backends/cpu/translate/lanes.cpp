@@ -1446,8 +1446,10 @@ class Emitter {
       case OpIsInf:  // std::isinf: |x| == infinity
         return componentwise(in, mask, Kind::F,
                              [&](const std::vector<std::string>& a, bool vy) {
-                               if (in.op == OpIsNan) return vy ? "L::ne(" + a[0] + ", " + a[0] + ")" : "std::isnan(" + a[0] + ")";
-                               return vy ? "L::eq(L::fabs(" + a[0] + "), L::bcF(INFINITY))" : "std::isinf(" + a[0] + ")";
+                               if (in.op == OpIsNan)
+                                 return vy ? "L::ne(" + a[0] + ", " + a[0] + ")" : "std::isnan(" + a[0] + ")";
+                               return vy ? "L::eq(L::fabs(" + a[0] + "), L::bcF(INFINITY))"
+                                         : "std::isinf(" + a[0] + ")";
                              },
                              {in.w[2]});
       case OpControlBarrier:
@@ -2256,33 +2258,32 @@ class Emitter {
     const std::string lv = "lv" + std::to_string(root);
     open("");
     line("const uint32_t o = " + a.uniformPart + ";");
-    if (locals_.at(root).table && a.lanePart.empty()) {  // one element for every lane
+    const bool table = locals_.at(root).table;
+    if (a.lanePart.empty()) {  // one slot for every lane
       for (uint32_t c = 0; c < v.comps; ++c) {
         const std::string x = lv + "[o + " + std::to_string(c) + "u]";
+        if (!table) {
+          assign(id, c, fromBits(v.kind, x), mask);
+          continue;
+        }
+        // a table's element: a scalar (broadcast where the result is varying all the same)
         const std::string e = v.kind == Kind::F   ? "std::bit_cast<float>(" + x + ")"
                               : v.kind == Kind::I ? "int32_t(" + x + ")"
                               : v.kind == Kind::B ? "(" + x + " != 0u)"
                                                   : x;
-        assign(id, c, var(id) ? (v.kind == Kind::F ? "L::bcF(" : v.kind == Kind::B ? "L::bm(" : v.kind == Kind::I ? "L::bcI(" : "L::bcU(") + e + ")" : e,
-               mask);
+        const char* bc = v.kind == Kind::F   ? "L::bcF("
+                         : v.kind == Kind::B ? "L::bm("
+                         : v.kind == Kind::I ? "L::bcI("
+                                             : "L::bcU(";
+        assign(id, c, var(id) ? bc + e + ")" : e, mask);
       }
-    } else if (locals_.at(root).table) {  // an element per lane
+    } else {  // a slot per lane: a table's element, or that lane's lane of lane storage
+      const std::string lane = table ? "" : "[l]";
       for (uint32_t c = 0; c < v.comps; ++c) line("U t" + std::to_string(c) + "{};");
       open("for (int l = 0; l < N; ++l)");
       line("const uint32_t ol = o + " + a.lanePart + ";");
       for (uint32_t c = 0; c < v.comps; ++c)
-        line("t" + std::to_string(c) + "[l] = " + lv + "[ol + " + std::to_string(c) + "u];");
-      close();
-      for (uint32_t c = 0; c < v.comps; ++c) assign(id, c, fromBits(v.kind, "t" + std::to_string(c)), mask);
-    } else if (a.lanePart.empty()) {
-      for (uint32_t c = 0; c < v.comps; ++c)
-        assign(id, c, fromBits(v.kind, lv + "[o + " + std::to_string(c) + "u]"), mask);
-    } else {
-      for (uint32_t c = 0; c < v.comps; ++c) line("U t" + std::to_string(c) + "{};");
-      open("for (int l = 0; l < N; ++l)");
-      line("const uint32_t ol = o + " + a.lanePart + ";");
-      for (uint32_t c = 0; c < v.comps; ++c)
-        line("t" + std::to_string(c) + "[l] = " + lv + "[ol + " + std::to_string(c) + "u][l];");
+        line("t" + std::to_string(c) + "[l] = " + lv + "[ol + " + std::to_string(c) + "u]" + lane + ";");
       close();
       for (uint32_t c = 0; c < v.comps; ++c) assign(id, c, fromBits(v.kind, "t" + std::to_string(c)), mask);
     }
@@ -2371,7 +2372,8 @@ class Emitter {
       if (l.init) {
         const auto it = consts_.find(l.init);
         if (it == consts_.end() || it->second.size() != kinds.size()) no("a function variable's initializer");
-        for (size_t k = 0; k < kinds.size(); ++k) init[k] = kinds[k] == Kind::B ? (it->second[k] ? ~0u : 0u) : it->second[k];
+        for (size_t k = 0; k < kinds.size(); ++k)
+          init[k] = kinds[k] == Kind::B ? (it->second[k] ? ~0u : 0u) : it->second[k];
       }
       if (l.table) {
         s << "    static constexpr uint32_t lv" << id << "[" << kinds.size() << "] = {";
@@ -2380,7 +2382,8 @@ class Emitter {
         continue;
       }
       s << "    U lv" << id << "[" << kinds.size() << "]{};\n";
-      for (size_t k = 0; k < kinds.size() && l.init; ++k) s << "    lv" << id << "[" << k << "] = L::bcU(" << init[k] << "u);\n";
+      for (size_t k = 0; k < kinds.size() && l.init; ++k)
+        s << "    lv" << id << "[" << k << "] = L::bcU(" << init[k] << "u);\n";
     }
     s << "    M alive{};\n";
     for (int m = 0; m < masks_; ++m) s << "    M mk" << m << "{};\n";
