@@ -1101,6 +1101,18 @@ class Emitter {
                   [&](const std::vector<std::string>& a, bool) { return "(" + a[0] + " " + o + " " + a[1] + ")"; },
                   {in.w[2], in.w[3]});
   }
+  // +, -, * of integers: a signed lane vector's through lanes.h's wrapping iadd / isub / imul
+  // (lanes outside the mask are computed too, and may overflow); a scalar's, and unsigned ones, as
+  // the C++ operator, the scalar translation's.
+  void integer(const Inst& in, const std::string& mask, const std::string& o, const std::string& wrapping) {
+    const Kind k = resultKind(in);
+    componentwise(in, mask, k,
+                  [&](const std::vector<std::string>& a, bool vy) {
+                    return vy && k == Kind::I ? wrapping + "(" + a[0] + ", " + a[1] + ")"
+                                              : "(" + a[0] + " " + o + " " + a[1] + ")";
+                  },
+                  {in.w[2], in.w[3]});
+  }
   void call(const Inst& in, const std::string& mask, Kind k, const std::string& uni, const std::string& vary,
             const std::vector<uint32_t>& args) {
     componentwise(
@@ -1212,14 +1224,17 @@ class Emitter {
       case OpFMod:
         return call(in, mask, Kind::F, "::squall::cpu::glsl::mod", "L::fmod", {in.w[2], in.w[3]});
       case OpIAdd:
-        return binary(in, mask, resultKind(in), "+");
+        return integer(in, mask, "+", "L::iadd");
       case OpISub:
-        return binary(in, mask, resultKind(in), "-");
+        return integer(in, mask, "-", "L::isub");
       case OpIMul:
-        return binary(in, mask, resultKind(in), "*");
+        return integer(in, mask, "*", "L::imul");
       case OpSNegate:
         return componentwise(in, mask, resultKind(in),
-                             [](const std::vector<std::string>& a, bool) { return "(-" + a[0] + ")"; }, {in.w[2]});
+                             [&](const std::vector<std::string>& a, bool vy) {
+                               return vy && resultKind(in) == Kind::I ? "L::ineg(" + a[0] + ")" : "(-" + a[0] + ")";
+                             },
+                             {in.w[2]});
       case OpSDiv:
         return componentwise(in, mask, Kind::I,
                              [](const std::vector<std::string>& a, bool vy) {

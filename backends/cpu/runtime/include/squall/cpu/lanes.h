@@ -146,10 +146,20 @@ struct Ops {
     return r;
   }
   // Shifts: the count reinterpreted as the shifted value's kind (GCC's vector shifts want both).
-  SQUALL_LANE_OP I shl(I a, I s) { return a << s; }
-  SQUALL_LANE_OP U shl(U a, U s) { return a << s; }
-  SQUALL_LANE_OP I sar(I a, I s) { return a >> s; }
-  SQUALL_LANE_OP U shr(U a, U s) { return a >> s; }
+  // Shifts by the count's low 5 bits: the same as C++'s (and the scalar translation's) for counts
+  // 0-31, the only ones SPIR-V defines; a lane outside the mask may hold any count, and C++ leaves
+  // a larger shift (and a negative value shifted left) undefined.
+  SQUALL_LANE_OP I shl(I a, I s) { return (I)((U)a << ((U)s & 31u)); }
+  SQUALL_LANE_OP U shl(U a, U s) { return a << (s & 31u); }
+  SQUALL_LANE_OP I sar(I a, I s) { return a >> (s & 31); }
+  SQUALL_LANE_OP U shr(U a, U s) { return a >> (s & 31u); }
+  // Signed +, -, * and negation wrapping (SPIR-V's OpIAdd, OpISub, OpIMul, OpSNegate are modulo
+  // 2^32): computed unsigned, the same bits as C++'s signed operators wherever those are defined;
+  // a lane outside the mask (computed all the same) may overflow, which C++ leaves undefined.
+  SQUALL_LANE_OP I iadd(I a, I b) { return (I)((U)a + (U)b); }
+  SQUALL_LANE_OP I isub(I a, I b) { return (I)((U)a - (U)b); }
+  SQUALL_LANE_OP I imul(I a, I b) { return (I)((U)a * (U)b); }
+  SQUALL_LANE_OP I ineg(I a) { return (I)(U{} - (U)a); }
 
   // -- GLSL.std.450 as GLM computes it (glm/detail/func_common.inl, func_geometric.inl) -------
   SQUALL_LANE_OP F fmax(F x, F y) { return sel(lt(x, y), y, x); }  // glm::max: (x < y) ? y : x
@@ -164,7 +174,7 @@ struct Ops {
   SQUALL_LANE_OP U uclamp(U x, U lo, U hi) { return umin(umax(x, lo), hi); }
   // glm::abs for floats (compute_abs<T, true>): x >= 0 ? x : -x (keeps -0's sign, as GLM does)
   SQUALL_LANE_OP F fabs(F x) { return sel(ge(x, F{}), x, -x); }
-  SQUALL_LANE_OP I sabs(I x) { return sel(ge(x, I{}), x, -x); }
+  SQUALL_LANE_OP I sabs(I x) { return sel(ge(x, I{}), x, ineg(x)); }
   SQUALL_LANE_OP F floor(F x) {
     F r;
     for (int i = 0; i < N; ++i) r[i] = std::floor(x[i]);  // glm::floor is std::floor
