@@ -28,6 +28,7 @@ namespace {
 
 using lanes_test::Lanes;
 using lanes_test::laneShader;
+using lanes_test::moduleOf;
 
 constexpr uint32_t kW = 61, kH = 37;  // two tiles by two, the right and bottom ones partial
 constexpr uint32_t kSentinel = 0xdeadbeefu;
@@ -54,20 +55,10 @@ constexpr float kM2[4] = {0.7f, -0.35f, 1.9f, 0.55f};
 Frame draw(Device& d, Shader shader = Shader::Frag) {
   const bool locals = shader == Shader::Locals;
   const uint32_t marksPerPixel = locals ? 4 : 1;
-  struct V {
-    float p[4], c[4];
-  };
+  using V = lanes_test::ClipVertex;
   std::mt19937 rng(1812);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  std::vector<V> verts;
-  for (int t = 0; t < 16; ++t) {
-    const float cx = u(rng) * 2.0f - 1.0f, cy = u(rng) * 2.0f - 1.0f, r = 0.3f + u(rng) * (t < 4 ? 1.6f : 0.6f);
-    for (int k = 0; k < 3; ++k) {
-      const float w = 1.0f + 1.5f * u(rng);
-      const float x = cx + r * (u(rng) * 2 - 1), y = cy + r * (u(rng) * 2 - 1), z = 0.1f + 0.8f * u(rng);
-      verts.push_back({{x * w, y * w, z * w, w}, {u(rng), u(rng), u(rng), 0.25f + u(rng)}});
-    }
-  }
+  const std::vector<V> verts = lanes_test::randomTriangles(rng, 16, 0.25f);
   Buffer vb =
       d.createBuffer({.size = verts.size() * sizeof(V), .usage = kBufferVertex, .name = "lanesf.vb"}, bytesOf(verts));
   Texture tex =
@@ -144,8 +135,7 @@ Frame draw(Device& d, Shader shader = Shader::Frag) {
 uint32_t pixelHash(uint32_t x, uint32_t y) { return (x * 73856093u) ^ (y * 19349663u); }  // the shader's
 
 TEST(CpuFragmentLanes, TheTestShaderHasALaneVariant) {
-  const auto& fs = laneShader("lanes_frag.frag");
-  const cpu::ShaderModule* m = cpu::findModule(fs.words, fs.wordCount);
+  const cpu::ShaderModule* m = moduleOf(laneShader("lanes_frag.frag"));
   ASSERT_NE(m, nullptr);
   ASSERT_NE(m->lanes, nullptr) << m->scalarReason;
   EXPECT_NE(m->lanes->fragment8, nullptr);
@@ -234,8 +224,7 @@ void referenceLocals(uint32_t h, uint32_t width, uint32_t out[4]) {
 }
 
 TEST(CpuFragmentLanes, TheLocalsShaderHasALaneVariant) {
-  const auto& fs = laneShader("lanes_locals.frag");
-  const cpu::ShaderModule* m = cpu::findModule(fs.words, fs.wordCount);
+  const cpu::ShaderModule* m = moduleOf(laneShader("lanes_locals.frag"));
   ASSERT_NE(m, nullptr);
   ASSERT_NE(m->lanes, nullptr) << m->scalarReason;
   EXPECT_NE(m->lanes->fragment16, nullptr);

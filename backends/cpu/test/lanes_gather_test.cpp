@@ -423,6 +423,7 @@ namespace {
 
 using lanes_test::Lanes;
 using lanes_test::laneShader;
+using lanes_test::moduleOf;
 
 constexpr uint32_t kW = 61, kH = 37;  // two tiles by two, the right and bottom ones partial
 
@@ -435,20 +436,10 @@ struct WriteFrame {
 // second RGBA8 target without depth; the shader's textureLod on an RGBA16F texture with 4 mips,
 // repeat / mirrored repeat, trilinear at the level `lod`.
 WriteFrame drawWrites(Device& d, float lod) {
-  struct V {
-    float p[4], c[4];
-  };
+  using V = lanes_test::ClipVertex;
   std::mt19937 rng(4242);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  std::vector<V> verts;
-  for (int t = 0; t < 20; ++t) {
-    const float cx = u(rng) * 2.0f - 1.0f, cy = u(rng) * 2.0f - 1.0f, r = 0.3f + u(rng) * (t < 4 ? 1.6f : 0.6f);
-    for (int k = 0; k < 3; ++k) {
-      const float w = 1.0f + 1.5f * u(rng);
-      const float x = cx + r * (u(rng) * 2 - 1), y = cy + r * (u(rng) * 2 - 1), z = 0.1f + 0.8f * u(rng);
-      verts.push_back({{x * w, y * w, z * w, w}, {u(rng), u(rng), u(rng), u(rng)}});
-    }
-  }
+  std::vector<V> verts = lanes_test::randomTriangles(rng, 20, 0.0f);
   for (int t = 0; t < 4; ++t)
     for (int k = 0; k < 3; ++k) {
       V v = verts[size_t(t * 5 * 3 + k)];
@@ -518,8 +509,7 @@ WriteFrame drawWrites(Device& d, float lod) {
 }
 
 TEST(CpuGatherLanes, TheWriteShaderHasALaneVariant) {
-  const auto& fs = laneShader("lanes_write.frag");
-  const cpu::ShaderModule* m = cpu::findModule(fs.words, fs.wordCount);
+  const cpu::ShaderModule* m = moduleOf(laneShader("lanes_write.frag"));
   ASSERT_NE(m, nullptr);
   ASSERT_NE(m->lanes, nullptr) << m->scalarReason;
   EXPECT_NE(m->lanes->fragment16, nullptr);

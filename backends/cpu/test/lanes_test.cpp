@@ -28,7 +28,7 @@ namespace {
 
 using lanes_test::Lanes;
 using lanes_test::laneShader;
-const cpu::ShaderModule* moduleOf(const shaders::Embedded& e) { return cpu::findModule(e.words, e.wordCount); }
+using lanes_test::moduleOf;
 
 // The benchmark's SAO compute pass on a 61 x 37 depth texture (8 x 8 workgroups: the right and
 // bottom groups are partly outside the image, their invocations return early).
